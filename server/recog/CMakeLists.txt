@@ -1,0 +1,31 @@
+# iom_recog: instance recognition (the key φ(x), the index, unknown
+# detection). OpenCV, Eigen and hnswlib stay behind this library: its public
+# headers use plain std types only.
+add_library(iom_recog
+  cv_image.cc
+  embedder.cc
+  features.cc
+  image.cc
+  index.cc
+  key_view.cc
+  recognizer.cc
+  verify.cc
+)
+target_link_libraries(iom_recog
+  PUBLIC iom_proto
+  PRIVATE ${OpenCV_LIBS} Eigen3::Eigen Threads::Threads)
+target_include_directories(iom_recog PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_include_directories(iom_recog SYSTEM PRIVATE /usr/include/hnswlib)
+
+iom_test(recog_test
+  SOURCES
+    test/image_test.cc
+    test/index_test.cc
+    test/key_view_test.cc
+    test/recognizer_test.cc
+    test/test_images.cc
+  LIBS iom_recog ${OpenCV_LIBS} Threads::Threads
+  LABELS unit)
+if(TARGET recog_test)
+  target_include_directories(recog_test PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()

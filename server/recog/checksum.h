@@ -1,0 +1,14 @@
+// Internal: CRC-32 (IEEE 802.3, as zlib computes it).
+#ifndef IOM_SERVER_RECOG_CHECKSUM_H_
+#define IOM_SERVER_RECOG_CHECKSUM_H_
+
+#include <cstdint>
+#include <string_view>
+
+namespace iom::recog {
+
+uint32_t Crc32(std::string_view data);
+
+}  // namespace iom::recog
+
+#endif  // IOM_SERVER_RECOG_CHECKSUM_H_

@@ -1,0 +1,148 @@
+#include "server/recog/features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "server/recog/cv_image.h"
+
+namespace iom::recog {
+namespace {
+
+// Colour descriptor layout: 16 hue × 4 saturation bins for chromatic pixels
+// (hue soft-assigned, it is circular and the boundaries would otherwise
+// flip under small lighting changes), then 8 brightness bins for
+// achromatic pixels. Very dark pixels carry no reliable hue and are mostly
+// background or shadow; they are left out.
+constexpr int kHueBins = 16, kSatBins = 4, kGreyBins = 8;
+constexpr int kDarkV = 24, kGreyS = 40;
+// Colour does not need full resolution.
+constexpr int kGlobalMaxSide = 256;
+
+void AddPixel(const cv::Vec3b& hsv, float* hist) {
+  const int h = hsv[0], s = hsv[1], v = hsv[2];
+  if (v < kDarkV) return;
+  if (s < kGreyS) {
+    hist[kHueBins * kSatBins +
+         std::min(kGreyBins - 1, (v - kDarkV) * kGreyBins / (256 - kDarkV))] +=
+        1.0f;
+    return;
+  }
+  const int sb =
+      std::min(kSatBins - 1, (s - kGreyS) * kSatBins / (256 - kGreyS));
+  const float hf = h * (kHueBins / 180.0f) - 0.5f;
+  const float fl = std::floor(hf);
+  const float w1 = hf - fl;
+  const int h0 = (static_cast<int>(fl) + kHueBins) % kHueBins;
+  const int h1 = (h0 + 1) % kHueBins;
+  hist[h0 * kSatBins + sb] += 1.0f - w1;
+  hist[h1 * kSatBins + sb] += w1;
+}
+
+// Hellinger mapping (square root) then unit length: the dot product of two
+// descriptors is then the Bhattacharyya coefficient of the histograms.
+void HellingerNormalize(std::vector<float>* v) {
+  double norm = 0;
+  for (float& x : *v) {
+    x = std::sqrt(x);
+    norm += double{x} * x;
+  }
+  if (norm <= 0) return;
+  const float inv = static_cast<float>(1.0 / std::sqrt(norm));
+  for (float& x : *v) x *= inv;
+}
+
+cv::Ptr<cv::Feature2D> MakeDetector(const KeyConfig& c) {
+  switch (c.local_kind) {
+    case LocalFeatureKind::kOrb:
+      // A lower FAST threshold than the default 20: object faces under
+      // indoor light are low-contrast.
+      return cv::ORB::create(c.max_features, 1.2f, 8, 31, 0, 2,
+                             cv::ORB::HARRIS_SCORE, 31, 12);
+    case LocalFeatureKind::kAkaze:
+      return cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, 0.0008f);
+    case LocalFeatureKind::kSift:
+      return cv::SIFT::create(c.max_features, 3, 0.03, 10, 1.6, CV_8U);
+    case LocalFeatureKind::kNone:
+      break;
+  }
+  return nullptr;
+}
+
+void StoreLocal(const std::vector<cv::KeyPoint>& kps, const cv::Mat& desc,
+                KeyView* key) {
+  const int bytes = DescriptorBytes(key->local_kind);
+  key->keypoints.clear();
+  key->descriptors.clear();
+  if (desc.empty() || desc.cols != bytes || desc.type() != CV_8U) return;
+  key->keypoints.reserve(kps.size());
+  key->descriptors.resize(kps.size() * bytes);
+  for (size_t i = 0; i < kps.size(); ++i) {
+    const cv::KeyPoint& k = kps[i];
+    key->keypoints.push_back({k.pt.x, k.pt.y, k.size, k.angle});
+    std::copy_n(desc.ptr<uint8_t>(static_cast<int>(i)), bytes,
+                key->descriptors.begin() + i * bytes);
+  }
+}
+
+// AKAZE has no feature cap: keep the strongest responses.
+void CapKeypoints(int max_features, std::vector<cv::KeyPoint>* kps) {
+  if (max_features <= 0 || kps->size() <= static_cast<size_t>(max_features)) {
+    return;
+  }
+  cv::KeyPointsFilter::retainBest(*kps, max_features);
+  kps->resize(std::min(kps->size(), static_cast<size_t>(max_features)));
+}
+
+}  // namespace
+
+StatusOr<cv::Mat> ToWorkingImage(const cv::Mat& bgr, const KeyConfig& config) {
+  try {
+    cv::Mat work = ShrinkToFit(bgr, config.work_max_side);
+    const int shortest = std::min(work.cols, work.rows);
+    if (shortest < config.work_min_side) {
+      const double f = static_cast<double>(config.work_min_side) / shortest;
+      cv::resize(work, work, cv::Size(), f, f, cv::INTER_LINEAR);
+    }
+    return work;
+  } catch (const cv::Exception& e) {
+    return Internal(std::string("resize: ") + e.what());
+  }
+}
+
+std::vector<float> GlobalDescriptor(const cv::Mat& bgr) {
+  std::vector<float> hist(kGlobalDims, 0.0f);
+  cv::Mat hsv;
+  cv::cvtColor(ShrinkToFit(bgr, kGlobalMaxSide), hsv, cv::COLOR_BGR2HSV);
+  for (int y = 0; y < hsv.rows; ++y) {
+    const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < hsv.cols; ++x) AddPixel(row[x], hist.data());
+  }
+  HellingerNormalize(&hist);
+  return hist;
+}
+
+Status ComputeBuiltinKey(const cv::Mat& bgr, const KeyConfig& config,
+                         KeyView* key) {
+  try {
+    key->width = bgr.cols;
+    key->height = bgr.rows;
+    key->global = GlobalDescriptor(bgr);
+    key->local_kind = config.local_kind;
+    cv::Ptr<cv::Feature2D> detector = MakeDetector(config);
+    if (detector == nullptr) return Status::Ok();
+    cv::Mat gray, desc;
+    cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+    std::vector<cv::KeyPoint> kps;
+    detector->detect(gray, kps);
+    CapKeypoints(config.max_features, &kps);
+    detector->compute(gray, kps, desc);
+    StoreLocal(kps, desc, key);
+  } catch (const cv::Exception& e) {
+    return Internal(std::string("feature extraction: ") + e.what());
+  }
+  return Status::Ok();
+}
+
+}  // namespace iom::recog

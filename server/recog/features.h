@@ -1,0 +1,28 @@
+// Internal: computing the built-in key of one image (global descriptor and
+// local features) with OpenCV.
+#ifndef IOM_SERVER_RECOG_FEATURES_H_
+#define IOM_SERVER_RECOG_FEATURES_H_
+
+#include <opencv2/core.hpp>
+
+#include "proto/status.h"
+#include "server/recog/key_view.h"
+
+namespace iom::recog {
+
+// Resizes a decoded BGR frame to the working size of `config`.
+StatusOr<cv::Mat> ToWorkingImage(const cv::Mat& bgr, const KeyConfig& config);
+
+// Global colour descriptor of a BGR working image (see features.cc for the
+// layout), L2-normalised.
+std::vector<float> GlobalDescriptor(const cv::Mat& bgr);
+inline constexpr int kGlobalDims = 16 * 4 + 8;
+
+// Fills width, height, global and the local features of `key` from a BGR
+// working image. Catches cv::Exception.
+Status ComputeBuiltinKey(const cv::Mat& bgr, const KeyConfig& config,
+                         KeyView* key);
+
+}  // namespace iom::recog
+
+#endif  // IOM_SERVER_RECOG_FEATURES_H_

@@ -1,0 +1,358 @@
+#include "server/recog/recognizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <opencv2/objdetect.hpp>
+#include <shared_mutex>
+#include <unordered_map>
+
+#include "server/recog/cv_image.h"
+#include "server/recog/embedder.h"
+#include "server/recog/features.h"
+#include "server/recog/index.h"
+#include "server/recog/verify.h"
+
+namespace iom::recog {
+namespace {
+
+struct StoredView {
+  int64_t instance_id;
+  int64_t view_id;
+  KeyView key;
+};
+using ViewPtr = std::shared_ptr<const StoredView>;
+
+double Dot(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size()) return 0;
+  double s = 0;
+  for (size_t i = 0; i < a.size(); ++i) s += double{a[i]} * b[i];
+  return s;
+}
+
+std::string Fixed(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.3f", v);
+  return buf;
+}
+
+Status CheckConfig(const RecognizerConfig& c) {
+  if (c.shortlist_size < 1 || c.max_candidates < 1 ||
+      c.max_views_per_instance < 1) {
+    return InvalidArgument(
+        "recognizer: shortlist_size, max_candidates and "
+        "max_views_per_instance must be >= 1");
+  }
+  if (!(c.accept_threshold >= 0 && c.accept_threshold <= 1) ||
+      !(c.embedding_weight >= 0 && c.embedding_weight <= 1)) {
+    return InvalidArgument(
+        "recognizer: accept_threshold and embedding_weight must be in [0,1]");
+  }
+  if (c.key.max_features < 1 || c.key.work_max_side < 32 ||
+      c.key.work_min_side < 1 || c.key.work_min_side > c.key.work_max_side) {
+    return InvalidArgument("recognizer: bad key feature settings");
+  }
+  return Status::Ok();
+}
+
+// QR codes are an explicit key: a robot operator may tag objects.
+std::optional<std::string> FindQr(const cv::Mat& bgr) {
+  try {
+    cv::QRCodeDetector detector;
+    std::vector<cv::Point2f> corners;
+    std::string payload = detector.detectAndDecode(bgr, corners);
+    if (!payload.empty()) return payload;
+  } catch (const cv::Exception&) {
+    // A detector failure means no readable code, not a bad frame.
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+class Recognizer::Impl {
+ public:
+  Impl(const RecognizerConfig& c, std::unique_ptr<OnnxEmbedder> embedder)
+      : config_(c),
+        embedder_(std::move(embedder)),
+        global_index_(IndexConfig{.dim = kGlobalDims,
+                                  .hnsw_min_size = c.hnsw_min_views,
+                                  .seed = c.seed}) {
+    verify_.ratio = c.match_ratio;
+    verify_.reproj_threshold = c.reproj_threshold_px;
+    if (embedder_ != nullptr) {
+      embedding_index_ = std::make_unique<DescriptorIndex>(
+          IndexConfig{.dim = embedder_->dim(),
+                      .hnsw_min_size = c.hnsw_min_views,
+                      .seed = c.seed});
+    }
+  }
+
+  StatusOr<PreparedImage> Prepare(std::string_view bytes,
+                                  const PrepareOptions& options) const;
+  Status AddView(int64_t instance_id, int64_t view_id, const KeyView& key);
+  void RemoveInstance(int64_t instance_id);
+  Recognition Recognize(const KeyView& query) const;
+  bool IsNovelView(int64_t instance_id, const KeyView& key) const;
+
+  size_t instance_count() const {
+    std::shared_lock lock(mu_);
+    return views_of_instance_.size();
+  }
+  size_t view_count() const {
+    std::shared_lock lock(mu_);
+    return views_.size();
+  }
+  const RecognizerConfig& config() const { return config_; }
+
+ private:
+  Status CheckKeyFormat(const KeyView& key) const;
+  std::vector<ViewPtr> Shortlist(const KeyView& query) const;
+  Candidate Score(const KeyView& query, const StoredView& view) const;
+  void RemoveViewLocked(uint64_t handle);
+
+  const RecognizerConfig config_;
+  const std::unique_ptr<OnnxEmbedder> embedder_;
+  VerifyConfig verify_;
+
+  mutable std::shared_mutex mu_;
+  // Guarded by mu_. Views are addressed by an internal handle, the label in
+  // the indexes, so callers' view ids need no particular range.
+  DescriptorIndex global_index_;
+  std::unique_ptr<DescriptorIndex> embedding_index_;
+  std::unordered_map<uint64_t, ViewPtr> views_;
+  std::unordered_map<int64_t, uint64_t> handle_of_view_;
+  std::unordered_map<int64_t, std::vector<uint64_t>> views_of_instance_;
+  uint64_t next_handle_ = 1;
+};
+
+StatusOr<PreparedImage> Recognizer::Impl::Prepare(
+    std::string_view bytes, const PrepareOptions& options) const {
+  PreparedImage out;
+  IOM_ASSIGN_OR_RETURN(cv::Mat frame,
+                       DecodeImage(bytes, config_.limits, &out.info));
+  IOM_ASSIGN_OR_RETURN(cv::Mat work, ToWorkingImage(frame, config_.key));
+  if (config_.detect_qr) out.qr_payload = FindQr(work);
+  IOM_RETURN_IF_ERROR(ComputeBuiltinKey(work, config_.key, &out.key));
+  if (embedder_ != nullptr) {
+    IOM_ASSIGN_OR_RETURN(out.key.embedding, embedder_->Embed(work));
+    out.key.embedder_id = embedder_->id();
+  }
+  if (options.key_view_jpeg) {
+    try {
+      IOM_ASSIGN_OR_RETURN(
+          out.key_view_jpeg,
+          EncodeJpeg(ShrinkToFit(frame, config_.key_view_jpeg_max_side),
+                     config_.key_view_jpeg_quality));
+    } catch (const cv::Exception& e) {
+      return Internal(std::string("key view jpeg: ") + e.what());
+    }
+  }
+  return out;
+}
+
+Status Recognizer::Impl::CheckKeyFormat(const KeyView& key) const {
+  if (key.global.size() != static_cast<size_t>(kGlobalDims)) {
+    return FailedPrecondition("key view has a global descriptor of " +
+                              std::to_string(key.global.size()) +
+                              " dims, this build uses " +
+                              std::to_string(kGlobalDims));
+  }
+  if (key.local_kind != config_.key.local_kind ||
+      key.descriptors.size() !=
+          key.keypoints.size() * DescriptorBytes(key.local_kind)) {
+    return FailedPrecondition(
+        "key view has " + std::string(LocalFeatureKindName(key.local_kind)) +
+        " local features, the recognizer uses " +
+        std::string(LocalFeatureKindName(config_.key.local_kind)));
+  }
+  if (embedder_ != nullptr &&
+      (key.embedder_id != embedder_->id() ||
+       static_cast<int>(key.embedding.size()) != embedder_->dim())) {
+    return FailedPrecondition("key view embedding is not from model " +
+                              embedder_->id());
+  }
+  return Status::Ok();
+}
+
+Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
+                                 const KeyView& key) {
+  IOM_RETURN_IF_ERROR(CheckKeyFormat(key));
+  auto view =
+      std::make_shared<StoredView>(StoredView{instance_id, view_id, key});
+  if (embedder_ == nullptr) view->key.embedding.clear();
+  std::unique_lock lock(mu_);
+  if (auto it = handle_of_view_.find(view_id); it != handle_of_view_.end()) {
+    if (views_.at(it->second)->instance_id != instance_id) {
+      return Conflict("key view " + std::to_string(view_id) +
+                      " belongs to another instance");
+    }
+    RemoveViewLocked(it->second);
+  }
+  const uint64_t handle = next_handle_++;
+  IOM_RETURN_IF_ERROR(global_index_.Add(handle, view->key.global));
+  if (embedding_index_ != nullptr) {
+    Status s = embedding_index_->Add(handle, view->key.embedding);
+    if (!s.ok()) {
+      global_index_.Remove(handle);
+      return s;
+    }
+  }
+  views_.emplace(handle, std::move(view));
+  handle_of_view_[view_id] = handle;
+  views_of_instance_[instance_id].push_back(handle);
+  return Status::Ok();
+}
+
+void Recognizer::Impl::RemoveViewLocked(uint64_t handle) {
+  auto it = views_.find(handle);
+  if (it == views_.end()) return;
+  const ViewPtr view = it->second;
+  views_.erase(it);
+  handle_of_view_.erase(view->view_id);
+  global_index_.Remove(handle);
+  if (embedding_index_ != nullptr) embedding_index_->Remove(handle);
+  auto inst = views_of_instance_.find(view->instance_id);
+  if (inst == views_of_instance_.end()) return;
+  std::erase(inst->second, handle);
+  if (inst->second.empty()) views_of_instance_.erase(inst);
+}
+
+void Recognizer::Impl::RemoveInstance(int64_t instance_id) {
+  std::unique_lock lock(mu_);
+  auto it = views_of_instance_.find(instance_id);
+  if (it == views_of_instance_.end()) return;
+  const std::vector<uint64_t> handles = it->second;
+  for (uint64_t h : handles) RemoveViewLocked(h);
+}
+
+std::vector<ViewPtr> Recognizer::Impl::Shortlist(const KeyView& query) const {
+  std::shared_lock lock(mu_);
+  const size_t k = static_cast<size_t>(config_.shortlist_size);
+  std::vector<Neighbour> hits = global_index_.Search(query.global, k);
+  if (embedding_index_ != nullptr && !query.embedding.empty()) {
+    // The CNN and the colour descriptor fail differently: verify both lists.
+    for (const Neighbour& n : embedding_index_->Search(query.embedding, k)) {
+      hits.push_back(n);
+    }
+  }
+  std::vector<ViewPtr> out;
+  out.reserve(hits.size());
+  for (const Neighbour& n : hits) {
+    auto it = views_.find(n.label);
+    if (it == views_.end()) continue;
+    if (std::find(out.begin(), out.end(), it->second) == out.end()) {
+      out.push_back(it->second);
+    }
+  }
+  return out;
+}
+
+Candidate Recognizer::Impl::Score(const KeyView& query,
+                                  const StoredView& view) const {
+  double g = Dot(query.global, view.key.global);
+  if (embedder_ != nullptr && query.embedder_id == view.key.embedder_id) {
+    g = (1 - config_.embedding_weight) * g +
+        config_.embedding_weight * Dot(query.embedding, view.key.embedding);
+  }
+  const LocalMatch m = VerifyLocal(query, view.key, verify_);
+  const ScoreModel& s = config_.score;
+  const double z =
+      s.bias + s.w_global * g + s.w_inliers * std::log1p(m.inliers);
+  return Candidate{view.instance_id, 1.0 / (1.0 + std::exp(-z)), g, m.inliers};
+}
+
+Recognition Recognizer::Impl::Recognize(const KeyView& query) const {
+  Recognition r;
+  const std::vector<ViewPtr> shortlist = Shortlist(query);
+  if (shortlist.empty()) {
+    r.reason = "no stored key views";
+    return r;
+  }
+  std::unordered_map<int64_t, Candidate> best;
+  for (const ViewPtr& view : shortlist) {
+    const Candidate c = Score(query, *view);
+    auto [it, inserted] = best.try_emplace(c.instance_id, c);
+    if (!inserted && c.score > it->second.score) it->second = c;
+  }
+  for (const auto& [id, c] : best) r.candidates.push_back(c);
+  std::sort(r.candidates.begin(), r.candidates.end(),
+            [](const Candidate& a, const Candidate& b) {
+              return a.score != b.score ? a.score > b.score
+                                        : a.instance_id < b.instance_id;
+            });
+  if (r.candidates.size() > static_cast<size_t>(config_.max_candidates)) {
+    r.candidates.resize(config_.max_candidates);
+  }
+  const Candidate& top = r.candidates.front();
+  r.confidence = top.score;
+  r.hit = top.score >= config_.accept_threshold;
+  if (r.hit) r.instance_id = top.instance_id;
+  r.reason = std::string(r.hit ? "hit" : "miss") + ": best instance " +
+             std::to_string(top.instance_id) + " scored " + Fixed(top.score) +
+             (r.hit ? " >= " : " < ") + "threshold " +
+             Fixed(config_.accept_threshold) + " (global " +
+             Fixed(top.global_similarity) + ", " + std::to_string(top.inliers) +
+             " inliers)";
+  return r;
+}
+
+bool Recognizer::Impl::IsNovelView(int64_t instance_id,
+                                   const KeyView& key) const {
+  std::vector<ViewPtr> views;
+  {
+    std::shared_lock lock(mu_);
+    auto it = views_of_instance_.find(instance_id);
+    if (it != views_of_instance_.end()) {
+      if (it->second.size() >=
+          static_cast<size_t>(config_.max_views_per_instance)) {
+        return false;
+      }
+      for (uint64_t h : it->second) views.push_back(views_.at(h));
+    }
+  }
+  for (const ViewPtr& v : views) {
+    if (Score(key, *v).score >= config_.novelty_threshold) return false;
+  }
+  return CheckKeyFormat(key).ok();
+}
+
+StatusOr<std::unique_ptr<Recognizer>> Recognizer::Create(
+    const RecognizerConfig& config) {
+  IOM_RETURN_IF_ERROR(CheckConfig(config));
+  std::unique_ptr<OnnxEmbedder> embedder;
+  if (!config.onnx_model_path.empty()) {
+    EmbedderConfig ec;
+    ec.model_path = config.onnx_model_path;
+    ec.input_size = config.onnx_input_size;
+    IOM_ASSIGN_OR_RETURN(embedder, OnnxEmbedder::Load(ec));
+  }
+  return std::unique_ptr<Recognizer>(
+      new Recognizer(std::make_unique<Impl>(config, std::move(embedder))));
+}
+
+Recognizer::Recognizer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Recognizer::~Recognizer() = default;
+StatusOr<PreparedImage> Recognizer::Prepare(
+    std::string_view image_bytes, const PrepareOptions& options) const {
+  return impl_->Prepare(image_bytes, options);
+}
+Status Recognizer::AddView(int64_t instance_id, int64_t view_id,
+                           const KeyView& key) {
+  return impl_->AddView(instance_id, view_id, key);
+}
+void Recognizer::RemoveInstance(int64_t instance_id) {
+  impl_->RemoveInstance(instance_id);
+}
+Recognition Recognizer::Recognize(const KeyView& query) const {
+  return impl_->Recognize(query);
+}
+bool Recognizer::IsNovelView(int64_t instance_id, const KeyView& key) const {
+  return impl_->IsNovelView(instance_id, key);
+}
+size_t Recognizer::instance_count() const { return impl_->instance_count(); }
+size_t Recognizer::view_count() const { return impl_->view_count(); }
+const RecognizerConfig& Recognizer::config() const { return impl_->config(); }
+
+}  // namespace iom::recog

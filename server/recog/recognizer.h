@@ -1,0 +1,146 @@
+// Recognizer: instance recognition for recall and encounters.
+//
+// Given a camera frame, Prepare gates and decodes it, looks for a QR code
+// (an explicit key) and computes the built-in key view (see key_view.h).
+// Recognize compares a key view with the stored ones in three steps:
+//   1. shortlist the `shortlist_size` most similar stored views by global
+//      descriptor (exact Eigen scan, hnswlib past `hnsw_min_views`);
+//   2. verify each with local-feature matching and a homography
+//      (USAC MAGSAC++), counting inliers;
+//   3. fuse global similarity g and inliers n into one calibrated score
+//      p = 1 / (1 + exp(-(bias + w_global*g + w_inliers*ln(1+n)))), take the
+//      best view per instance, and call a hit when the best instance's p
+//      reaches `accept_threshold`. Otherwise it is a miss (unknown object):
+//      an unknown recalled as a known instance costs more than a miss.
+// The weights and the threshold are calibrated on real photographs by
+// bench/recog (docs/recognition.md gives the figures and how to rerun).
+//
+// No HTTP, no storage: the daemon persists EncodeKeyView blobs and
+// key_view_jpeg and calls AddView for each at start.
+//
+// Thread-safety: all methods may be called concurrently. Recognize and
+// IsNovelView take a shared lock only while shortlisting and copy
+// reference-counted views out, so verification runs unlocked; AddView and
+// RemoveInstance take the exclusive lock briefly. A Recognize racing a
+// RemoveInstance may still name the instance being removed.
+#ifndef IOM_SERVER_RECOG_RECOGNIZER_H_
+#define IOM_SERVER_RECOG_RECOGNIZER_H_
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "proto/status.h"
+#include "server/recog/image.h"
+#include "server/recog/key_view.h"
+
+namespace iom::recog {
+
+// Logistic fusion of global similarity and verified inliers.
+struct ScoreModel {
+  double bias = -6.0;
+  double w_global = 4.0;
+  double w_inliers = 1.7;
+};
+
+struct RecognizerConfig {
+  KeyConfig key;
+  ImageLimits limits;
+  ScoreModel score;
+  // Hit when the best fused score reaches this (calibrated: zero false
+  // accepts on the development set with a margin, docs/recognition.md).
+  double accept_threshold = 0.5;
+  int shortlist_size = 16;  // stored views verified per query
+  int max_candidates = 5;   // runners-up reported
+  size_t hnsw_min_views = 50'000;
+  // IsNovelView: at most this many key views per instance, and a view whose
+  // fused score against an existing view of the instance reaches
+  // novelty_threshold adds nothing.
+  int max_views_per_instance = 8;
+  double novelty_threshold = 0.97;
+  // Verification.
+  double match_ratio = 0.8;
+  double reproj_threshold_px = 6.0;
+  // Optional CNN embedder (ONNX via cv::dnn). Empty: built-in key only.
+  // With a model, the global term is
+  // (1 - embedding_weight) * colour + embedding_weight * cnn cosine.
+  std::string onnx_model_path;
+  int onnx_input_size = 224;
+  double embedding_weight = 0.5;
+  bool detect_qr = true;
+  // key_view_jpeg: longest side and quality.
+  int key_view_jpeg_max_side = 640;
+  int key_view_jpeg_quality = 85;
+  uint64_t seed = 42;  // hnswlib level generator
+};
+
+struct PrepareOptions {
+  bool key_view_jpeg = true;  // recall does not need it; skip the encode
+};
+
+struct PreparedImage {
+  ImageInfo info;                         // of the frame as sent
+  std::optional<std::string> qr_payload;  // a decoded QR code in the frame
+  KeyView key;
+  std::string key_view_jpeg;  // the frame, longest side <= 640, or empty
+};
+
+struct Candidate {
+  int64_t instance_id = 0;
+  double score = 0;  // calibrated fused score in [0, 1]
+  // The evidence behind the score, from the instance's best view.
+  double global_similarity = 0;
+  int inliers = 0;
+};
+
+struct Recognition {
+  bool hit = false;
+  std::optional<int64_t> instance_id;  // set on a hit
+  double confidence = 0;               // best candidate's score
+  std::vector<Candidate> candidates;   // best first, at most max_candidates
+  std::string reason;                  // why hit or miss, for logs and users
+};
+
+class Recognizer {
+ public:
+  // kInvalidArgument for inconsistent settings; kNotFound /
+  // kInvalidArgument when onnx_model_path is set but unusable.
+  static StatusOr<std::unique_ptr<Recognizer>> Create(
+      const RecognizerConfig& config);
+  ~Recognizer();
+  Recognizer(const Recognizer&) = delete;
+  Recognizer& operator=(const Recognizer&) = delete;
+
+  // Gate, decode, QR, key. Image errors as InspectImage.
+  StatusOr<PreparedImage> Prepare(std::string_view image_bytes,
+                                  const PrepareOptions& options = {}) const;
+
+  // Adds (or, same view_id, replaces) a key view of an instance.
+  // kFailedPrecondition when the key was made with another key format
+  // (local kind, descriptor size, embedder): recompute it with Prepare;
+  // kConflict when view_id already belongs to another instance.
+  Status AddView(int64_t instance_id, int64_t view_id, const KeyView& key);
+  // Forgets every view of the instance; no-op when unknown.
+  void RemoveInstance(int64_t instance_id);
+
+  Recognition Recognize(const KeyView& query) const;
+  // True when the instance has fewer than max_views_per_instance views and
+  // none of them is as similar as novelty_threshold to `key`.
+  bool IsNovelView(int64_t instance_id, const KeyView& key) const;
+
+  size_t instance_count() const;
+  size_t view_count() const;
+  const RecognizerConfig& config() const;
+
+ private:
+  class Impl;
+  explicit Recognizer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace iom::recog
+
+#endif  // IOM_SERVER_RECOG_RECOGNIZER_H_

@@ -1,0 +1,28 @@
+// Internal: local-feature matching with geometric verification.
+#ifndef IOM_SERVER_RECOG_VERIFY_H_
+#define IOM_SERVER_RECOG_VERIFY_H_
+
+#include "server/recog/key_view.h"
+
+namespace iom::recog {
+
+struct VerifyConfig {
+  double ratio = 0.8;             // Lowe's ratio test on the 2 nearest
+  double reproj_threshold = 6.0;  // pixels, homography inlier threshold
+  int min_matches = 8;            // fewer putative matches: no estimate
+};
+
+struct LocalMatch {
+  int matches = 0;  // putative matches passing the ratio test
+  int inliers = 0;  // consistent with one homography (0 when none found)
+};
+
+// Matches query descriptors against stored ones and counts the matches
+// consistent with one homography (USAC MAGSAC++, deterministic). Keys of
+// different local kinds give {0, 0}. Never throws.
+LocalMatch VerifyLocal(const KeyView& query, const KeyView& stored,
+                       const VerifyConfig& config);
+
+}  // namespace iom::recog
+
+#endif  // IOM_SERVER_RECOG_VERIFY_H_
