@@ -76,6 +76,11 @@ set(IOM_COMPONENTS
   server/http server
   client policy robot robot/sim
   tests bench)
+# -DIOM_ONLY="proto;server/store" builds a subset (while others are mid-edit).
+set(IOM_ONLY "" CACHE STRING "Build only these component folders")
+if(IOM_ONLY)
+  set(IOM_COMPONENTS ${IOM_ONLY})
+endif()
 foreach(dir ${IOM_COMPONENTS})
   if(EXISTS ${CMAKE_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
