@@ -11,6 +11,9 @@ add_library(iom_proto
   task_json.cc
   rule_distiller.cc
   catalog.cc
+  base64.cc
+  json_util.cc
+  api.cc
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_tasks.cc
 )
 target_link_libraries(iom_proto PUBLIC nlohmann_json::nlohmann_json)
@@ -20,5 +23,6 @@ target_include_directories(iom_proto PUBLIC
 iom_test(proto_test
   SOURCES test/status_test.cc test/task_test.cc test/task_validation_test.cc
           test/catalog_test.cc test/rule_distiller_test.cc
+          test/api_test.cc
   LIBS iom_proto
   LABELS unit)

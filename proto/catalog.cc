@@ -1,13 +1,13 @@
 #include "proto/catalog.h"
 
-#include "proto/catalog_lookup.h"
-
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string_view>
 #include <utility>
+
+#include "proto/catalog_lookup.h"
 
 namespace iom {
 
@@ -17,9 +17,8 @@ EmbeddedTaskFiles();
 
 namespace {
 void SortByName(std::vector<Task>& tasks) {
-  std::sort(tasks.begin(), tasks.end(), [](const Task& a, const Task& b) {
-    return a.name() < b.name();
-  });
+  std::sort(tasks.begin(), tasks.end(),
+            [](const Task& a, const Task& b) { return a.name() < b.name(); });
 }
 }  // namespace
 

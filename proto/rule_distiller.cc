@@ -65,10 +65,10 @@ RuleDistillation DistillOutcomes(
   }
   result.revealed = true;
   result.procedure = result.optimal.front();
-  result.reason = result.consistent.size() == 1
-                      ? "revealed " +
-                            task.DescribeState(result.consistent.front()).dump()
-                      : "the remaining hidden states share their procedure";
+  result.reason =
+      result.consistent.size() == 1
+          ? "revealed " + task.DescribeState(result.consistent.front()).dump()
+          : "the remaining hidden states share their procedure";
   return result;
 }
 

@@ -18,11 +18,11 @@ namespace iom {
 
 struct RuleDistillation {
   bool revealed = false;
-  Sequence procedure;                      // K̂ (first of `optimal`)
-  std::vector<Sequence> optimal;           // κ shared by the consistent states
-  std::vector<WorldState> consistent;      // start states the log allows
-  std::vector<size_t> noise;               // log indices discounted as noise
-  std::string reason;                      // why (not) revealed, for people
+  Sequence procedure;                  // K̂ (first of `optimal`)
+  std::vector<Sequence> optimal;       // κ shared by the consistent states
+  std::vector<WorldState> consistent;  // start states the log allows
+  std::vector<size_t> noise;           // log indices discounted as noise
+  std::string reason;                  // why (not) revealed, for people
 };
 
 // Indices of failures in `log` that are execution noise (see above).
@@ -36,9 +36,9 @@ bool ConsistentWith(const Task& task, const WorldState& start,
 
 // Distils from `log`. `start_candidates` are the start states to consider:
 // task.hidden_states() for reset tasks, or the persisted state's variants.
-RuleDistillation DistillOutcomes(const Task& task,
-                                 const std::vector<ExecutedOp>& log,
-                                 const std::vector<WorldState>& start_candidates);
+RuleDistillation DistillOutcomes(
+    const Task& task, const std::vector<ExecutedOp>& log,
+    const std::vector<WorldState>& start_candidates);
 inline RuleDistillation DistillOutcomes(const Task& task,
                                         const std::vector<ExecutedOp>& log) {
   return DistillOutcomes(task, log, task.hidden_states());

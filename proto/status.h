@@ -19,11 +19,11 @@ namespace iom {
 
 enum class StatusCode {
   kOk = 0,
-  kInvalidArgument,     // malformed input: bad JSON, bad base64, wrong type
-  kUnprocessable,       // well-formed but wrong values (op not in the task)
-  kUnsupportedMedia,    // not JPEG/PNG, compressed request body
-  kPayloadTooLarge,     // body, image or field over a configured cap
-  kLengthRequired,      // chunked body where a length is required
+  kInvalidArgument,   // malformed input: bad JSON, bad base64, wrong type
+  kUnprocessable,     // well-formed but wrong values (op not in the task)
+  kUnsupportedMedia,  // not JPEG/PNG, compressed request body
+  kPayloadTooLarge,   // body, image or field over a configured cap
+  kLengthRequired,    // chunked body where a length is required
   kNotFound,
   kConflict,            // state conflict: version mismatch, duplicate id
   kUnauthenticated,     // no or bad credentials
@@ -102,9 +102,7 @@ class [[nodiscard]] StatusOr {
   StatusOr(T&& value) : rep_(std::move(value)) {}  // NOLINT: implicit
 
   bool ok() const { return std::holds_alternative<T>(rep_); }
-  Status status() const {
-    return ok() ? Status::Ok() : std::get<Status>(rep_);
-  }
+  Status status() const { return ok() ? Status::Ok() : std::get<Status>(rep_); }
   const T& value() const& { return std::get<T>(rep_); }
   T& value() & { return std::get<T>(rep_); }
   T&& value() && { return std::get<T>(std::move(rep_)); }
@@ -123,10 +121,10 @@ class [[nodiscard]] StatusOr {
 #define IOM_STATUS_CONCAT_INNER_(a, b) a##b
 #define IOM_STATUS_CONCAT_(a, b) IOM_STATUS_CONCAT_INNER_(a, b)
 
-#define IOM_RETURN_IF_ERROR(expr)               \
-  do {                                          \
-    ::iom::Status iom_status_ = (expr);         \
-    if (!iom_status_.ok()) return iom_status_;  \
+#define IOM_RETURN_IF_ERROR(expr)              \
+  do {                                         \
+    ::iom::Status iom_status_ = (expr);        \
+    if (!iom_status_.ok()) return iom_status_; \
   } while (0)
 
 #define IOM_ASSIGN_OR_RETURN(lhs, expr) \

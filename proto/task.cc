@@ -8,9 +8,12 @@ namespace iom {
 
 std::string_view OutcomeName(Outcome outcome) {
   switch (outcome) {
-    case Outcome::kSucceeded: return "succeeded";
-    case Outcome::kFailed: return "failed";
-    case Outcome::kUnknown: return "unknown";
+    case Outcome::kSucceeded:
+      return "succeeded";
+    case Outcome::kFailed:
+      return "failed";
+    case Outcome::kUnknown:
+      return "unknown";
   }
   return "unknown";
 }
@@ -61,18 +64,21 @@ bool Task::Holds(const Requirement& req, const WorldState& state) const {
   const int lhs = state[req.variable];
   const int rhs = Value(req.rhs, state);
   switch (req.kind) {
-    case Requirement::Kind::kEquals: return lhs == rhs;
-    case Requirement::Kind::kNotEquals: return lhs != rhs;
-    case Requirement::Kind::kAtLeast: return lhs >= rhs;
-    case Requirement::Kind::kAtMost: return lhs <= rhs;
+    case Requirement::Kind::kEquals:
+      return lhs == rhs;
+    case Requirement::Kind::kNotEquals:
+      return lhs != rhs;
+    case Requirement::Kind::kAtLeast:
+      return lhs >= rhs;
+    case Requirement::Kind::kAtMost:
+      return lhs <= rhs;
   }
   return false;
 }
 
 bool Task::GoalHolds(const WorldState& state) const {
-  return std::all_of(goal_.begin(), goal_.end(), [&](const Requirement& r) {
-    return Holds(r, state);
-  });
+  return std::all_of(goal_.begin(), goal_.end(),
+                     [&](const Requirement& r) { return Holds(r, state); });
 }
 
 bool Task::Apply(int op_index, WorldState& state) const {
@@ -88,8 +94,8 @@ bool Task::Apply(int op_index, WorldState& state) const {
     if (effect.kind == Effect::Kind::kAdd) value += before[effect.variable];
     // An integer counter saturates at the ends of its domain (a cap turned
     // past its stop stays at the stop).
-    const auto [lo, hi] = std::minmax_element(var.values.begin(),
-                                              var.values.end());
+    const auto [lo, hi] =
+        std::minmax_element(var.values.begin(), var.values.end());
     state[effect.variable] = std::clamp(value, *lo, *hi);
   }
   return true;

@@ -15,12 +15,11 @@
 #define IOM_PROTO_TASK_H_
 
 #include <cstdint>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json_fwd.hpp>
 
 #include "proto/status.h"
 
@@ -49,8 +48,8 @@ struct Variable {
   VariableKind kind = VariableKind::kBool;
   std::vector<int> values;  // the domain, in declared order
   bool hidden = false;
-  int initial = 0;          // start value when not hidden
-  bool persists = false;    // keeps its value between encounters
+  int initial = 0;        // start value when not hidden
+  bool persists = false;  // keeps its value between encounters
 };
 
 // The right-hand side of a comparison or an effect: a literal or the value

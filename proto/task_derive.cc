@@ -12,12 +12,11 @@ constexpr size_t kMaxSearchStates = 200'000;
 constexpr size_t kMaxProbeLength = 10;
 
 // Backtracks from the goal states through the BFS predecessor lists.
-void CollectPaths(const Task& task,
-                  const std::map<WorldState, std::vector<std::pair<WorldState,
-                                                                   int>>>& pred,
-                  const WorldState& at, const WorldState& start,
-                  Sequence& suffix, size_t max_count,
-                  std::vector<Sequence>& out) {
+void CollectPaths(
+    const Task& task,
+    const std::map<WorldState, std::vector<std::pair<WorldState, int>>>& pred,
+    const WorldState& at, const WorldState& start, Sequence& suffix,
+    size_t max_count, std::vector<Sequence>& out) {
   if (out.size() >= max_count) return;
   if (at == start) {
     out.emplace_back(suffix.rbegin(), suffix.rend());
@@ -69,14 +68,14 @@ std::vector<Sequence> ShortestCompletions(const Task& task,
   for (const WorldState& goal : goals) {
     CollectPaths(task, pred, goal, state, suffix, max_count, paths);
   }
-  std::sort(paths.begin(), paths.end(), [&](const Sequence& a,
-                                            const Sequence& b) {
-    return std::lexicographical_compare(
-        a.begin(), a.end(), b.begin(), b.end(),
-        [&](const std::string& x, const std::string& y) {
-          return *task.OpIndex(x) < *task.OpIndex(y);
-        });
-  });
+  std::sort(paths.begin(), paths.end(),
+            [&](const Sequence& a, const Sequence& b) {
+              return std::lexicographical_compare(
+                  a.begin(), a.end(), b.begin(), b.end(),
+                  [&](const std::string& x, const std::string& y) {
+                    return *task.OpIndex(x) < *task.OpIndex(y);
+                  });
+            });
   return paths;
 }
 
@@ -108,7 +107,8 @@ struct ProbeNode {
 void Normalize(std::vector<int>& classes) {
   std::map<int, int> renumber;
   for (int& c : classes) {
-    auto [it, inserted] = renumber.emplace(c, static_cast<int>(renumber.size()));
+    auto [it, inserted] =
+        renumber.emplace(c, static_cast<int>(renumber.size()));
     c = it->second;
   }
 }
@@ -170,15 +170,16 @@ std::vector<Sequence> DeriveProbes(const Task& task) {
   std::map<std::vector<Sequence>, int> kappa_ids;
   ProbeNode root;
   for (const WorldState& s : task.hidden_states()) {
-    auto [it, inserted] = kappa_ids.emplace(
-        task.optimal_for(s), static_cast<int>(kappa_ids.size()));
+    auto [it, inserted] = kappa_ids.emplace(task.optimal_for(s),
+                                            static_cast<int>(kappa_ids.size()));
     kappa_class.push_back(it->second);
     root.states.push_back(s);
     root.done.push_back(task.GoalHolds(s));
     root.signature_class.push_back(0);
   }
-  std::set<std::tuple<std::vector<WorldState>, std::vector<int>,
-                      std::vector<int>>> seen;
+  std::set<
+      std::tuple<std::vector<WorldState>, std::vector<int>, std::vector<int>>>
+      seen;
   std::deque<ProbeNode> queue{root};
   const int num_ops = static_cast<int>(task.operations().size());
   while (!queue.empty() && seen.size() < kMaxSearchStates) {

@@ -24,12 +24,18 @@ json ConditionsJson(const Task& task, const std::vector<Requirement>& reqs) {
     const Variable& var = task.variables()[r.variable];
     json rhs = OperandJson(task, var, r.rhs);
     switch (r.kind) {
-      case Requirement::Kind::kEquals: out[var.name] = rhs; break;
-      case Requirement::Kind::kNotEquals: out[var.name] = {{"not", rhs}}; break;
+      case Requirement::Kind::kEquals:
+        out[var.name] = rhs;
+        break;
+      case Requirement::Kind::kNotEquals:
+        out[var.name] = {{"not", rhs}};
+        break;
       case Requirement::Kind::kAtLeast:
         out[var.name] = {{"at_least", rhs}};
         break;
-      case Requirement::Kind::kAtMost: out[var.name] = {{"at_most", rhs}}; break;
+      case Requirement::Kind::kAtMost:
+        out[var.name] = {{"at_most", rhs}};
+        break;
     }
   }
   return out;

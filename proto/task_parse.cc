@@ -76,9 +76,9 @@ class TaskBuilder {
  private:
   Status CheckKnownFields(const json& j) {
     static const std::set<std::string> kKnown = {
-        "name",  "instruction", "hints",  "description",
-        "variables", "operations", "goal", "procedures",
-        "probes", "between_encounters", "version"};
+        "name",      "instruction",        "hints",  "description",
+        "variables", "operations",         "goal",   "procedures",
+        "probes",    "between_encounters", "version"};
     for (const auto& [key, value] : j.items()) {
       if (!kKnown.count(key)) return Bad(key, "unknown field");
     }
@@ -160,14 +160,13 @@ class TaskBuilder {
                std::abs(v.get<int64_t>()) <= 1'000'000) {
       value = static_cast<int>(v.get<int64_t>());
     } else {
-      return Bad(field, std::string("expected a ") +
-                            (var.kind == VariableKind::kBool ? "boolean"
-                                                             : "integer") +
-                            " for '" + var.name + "'");
+      return Bad(field,
+                 std::string("expected a ") +
+                     (var.kind == VariableKind::kBool ? "boolean" : "integer") +
+                     " for '" + var.name + "'");
     }
-    if (must_be_in_domain &&
-        std::find(var.values.begin(), var.values.end(), value) ==
-            var.values.end()) {
+    if (must_be_in_domain && std::find(var.values.begin(), var.values.end(),
+                                       value) == var.values.end()) {
       return Wrong(field, "value not in the domain of '" + var.name + "'");
     }
     return value;
@@ -193,8 +192,8 @@ class TaskBuilder {
     }
     var.initial = var.values.front();
     if (auto initial = spec.find("initial"); initial != spec.end()) {
-      IOM_ASSIGN_OR_RETURN(var.initial, ParseLiteral(*initial, var,
-                                                     field + ".initial", true));
+      IOM_ASSIGN_OR_RETURN(
+          var.initial, ParseLiteral(*initial, var, field + ".initial", true));
     }
     if (auto p = spec.find("between_encounters"); p != spec.end()) {
       IOM_ASSIGN_OR_RETURN(var.persists,
@@ -280,9 +279,8 @@ class TaskBuilder {
         if (ordered && var.kind != VariableKind::kInt) {
           return Wrong(at, std::string(key) + " needs an integer variable");
         }
-        IOM_ASSIGN_OR_RETURN(req.rhs,
-                             ParseOperand(cond[key], var, at + "." + key,
-                                          !ordered));
+        IOM_ASSIGN_OR_RETURN(
+            req.rhs, ParseOperand(cond[key], var, at + "." + key, !ordered));
       }
       if (!known) return Bad(at, "expected equals, not, at_least or at_most");
       out.push_back(req);
@@ -309,9 +307,8 @@ class TaskBuilder {
           return Wrong(at, "add needs an integer variable");
         }
         effect.kind = Effect::Kind::kAdd;
-        IOM_ASSIGN_OR_RETURN(effect.amount,
-                             ParseOperand(value["add"], var, at + ".add",
-                                          false));
+        IOM_ASSIGN_OR_RETURN(
+            effect.amount, ParseOperand(value["add"], var, at + ".add", false));
         if (effect.amount.variable < 0 && effect.amount.literal == 0) {
           return Wrong(at + ".add", "adding 0 changes nothing");
         }
@@ -342,13 +339,13 @@ class TaskBuilder {
       op.name = name;
       IOM_ASSIGN_OR_RETURN(op.description, OptionalText(spec, "description"));
       if (spec.contains("requires")) {
-        IOM_ASSIGN_OR_RETURN(op.preconditions,
-                             ParseConditions(spec["requires"],
-                                             field + ".requires"));
+        IOM_ASSIGN_OR_RETURN(
+            op.preconditions,
+            ParseConditions(spec["requires"], field + ".requires"));
       }
-      IOM_ASSIGN_OR_RETURN(op.effects,
-                           ParseEffects(spec.value("effects", json()),
-                                        field + ".effects"));
+      IOM_ASSIGN_OR_RETURN(
+          op.effects,
+          ParseEffects(spec.value("effects", json()), field + ".effects"));
       task_.operations_.push_back(std::move(op));
     }
     return Status::Ok();

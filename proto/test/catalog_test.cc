@@ -42,24 +42,25 @@ TEST(CatalogTest, ShipsThePaperTasksAndAdaManipsOthers) {
   ASSERT_TRUE(tasks.ok()) << tasks.status().ToString();
   std::vector<std::string> names;
   for (const Task& t : *tasks) names.push_back(t.name());
-  EXPECT_EQ(names, (std::vector<std::string>{
-                       "bottle", "cabinet", "coffee-machine", "door", "lamp",
-                       "microwave", "pen", "pressure-cooker", "safe",
-                       "window"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"bottle", "cabinet", "coffee-machine",
+                                      "door", "lamp", "microwave", "pen",
+                                      "pressure-cooker", "safe", "window"}));
 }
 
 TEST(CatalogTest, PaperTasksMatchTheTableOfProcedureSets) {
   StatusOr<std::vector<Task>> tasks = BuiltinTasks();
   ASSERT_TRUE(tasks.ok());
   std::map<std::string, std::pair<std::vector<Sequence>, Sequence>> table = {
-      {"microwave", {{{"open-door"}, {"release-latch", "open-door"}},
-                     {"open-door"}}},
-      {"door", {{{"turn-clockwise", "open-door"},
-                 {"turn-counterclockwise", "open-door"}},
-                {"turn-clockwise", "open-door"}}},
+      {"microwave",
+       {{{"open-door"}, {"release-latch", "open-door"}}, {"open-door"}}},
+      {"door",
+       {{{"turn-clockwise", "open-door"},
+         {"turn-counterclockwise", "open-door"}},
+        {"turn-clockwise", "open-door"}}},
       {"bottle", {{{"lift-cap"}, {"unscrew-cap", "lift-cap"}}, {"lift-cap"}}},
-      {"cabinet", {{{"pull-drawer"}, {"release-latch", "pull-drawer"}},
-                   {"pull-drawer"}}},
+      {"cabinet",
+       {{{"pull-drawer"}, {"release-latch", "pull-drawer"}}, {"pull-drawer"}}},
   };
   for (const Task& t : *tasks) {
     auto row = table.find(t.name());

@@ -21,9 +21,8 @@ Task Load(const std::string& name) {
 
 TEST(RuleDistillerTest, FailedProbeRevealsTheLatch) {
   const Task mw = Load("microwave");
-  const auto d =
-      DistillOutcomes(mw, {{"open-door", F}, {"release-latch", S},
-                           {"open-door", S}});
+  const auto d = DistillOutcomes(
+      mw, {{"open-door", F}, {"release-latch", S}, {"open-door", S}});
   ASSERT_TRUE(d.revealed) << d.reason;
   EXPECT_EQ(d.procedure, (Sequence{"release-latch", "open-door"}));
   EXPECT_EQ(d.consistent.size(), 1u);
@@ -40,8 +39,7 @@ TEST(RuleDistillerTest, RevelationNotCompletionDecides) {
 
 TEST(RuleDistillerTest, ARedundantButSuccessfulRunRevealsNothing) {
   const Task mw = Load("microwave");
-  const auto d =
-      DistillOutcomes(mw, {{"release-latch", S}, {"open-door", S}});
+  const auto d = DistillOutcomes(mw, {{"release-latch", S}, {"open-door", S}});
   EXPECT_FALSE(d.revealed);
   EXPECT_EQ(d.consistent.size(), 2u);
   EXPECT_TRUE(d.procedure.empty());
@@ -59,8 +57,8 @@ TEST(RuleDistillerTest, FailureContradictedBySameOpIsNoise) {
 TEST(RuleDistillerTest, FailureFollowedByAStateChangeIsEvidence) {
   const Task door = Load("door");
   const auto d = DistillOutcomes(
-      door, {{"turn-clockwise", F}, {"turn-counterclockwise", S},
-             {"open-door", S}});
+      door,
+      {{"turn-clockwise", F}, {"turn-counterclockwise", S}, {"open-door", S}});
   ASSERT_TRUE(d.revealed);
   EXPECT_TRUE(d.noise.empty());
   EXPECT_EQ(d.procedure, (Sequence{"turn-counterclockwise", "open-door"}));
@@ -84,9 +82,11 @@ TEST(RuleDistillerTest, ContradictoryLogIsNotRevealed) {
 
 TEST(RuleDistillerTest, IntegerTurnCountIsRecovered) {
   const Task pen = Load("pen");
-  const auto d = DistillOutcomes(
-      pen, {{"pull-cap", F}, {"twist-cap", S}, {"pull-cap", F},
-            {"twist-cap", S}, {"pull-cap", S}});
+  const auto d = DistillOutcomes(pen, {{"pull-cap", F},
+                                       {"twist-cap", S},
+                                       {"pull-cap", F},
+                                       {"twist-cap", S},
+                                       {"pull-cap", S}});
   ASSERT_TRUE(d.revealed) << d.reason;
   EXPECT_EQ(d.procedure, (Sequence{"twist-cap", "twist-cap", "pull-cap"}));
 }
@@ -105,13 +105,14 @@ TEST(RuleDistillerTest, NarrowedStartCandidatesForPersistingState) {
   for (const WorldState& s : safe.hidden_states()) {
     if (safe.DescribeState(s)["locked"] == false) unlocked.push_back(s);
   }
-  const auto d = DistillOutcomes(
-      safe, {{"turn-handle", S}, {"pull-door", F}, {"turn-handle", S},
-             {"pull-door", S}},
-      unlocked);
+  const auto d = DistillOutcomes(safe,
+                                 {{"turn-handle", S},
+                                  {"pull-door", F},
+                                  {"turn-handle", S},
+                                  {"pull-door", S}},
+                                 unlocked);
   ASSERT_TRUE(d.revealed) << d.reason;
-  EXPECT_EQ(d.procedure,
-            (Sequence{"turn-handle", "turn-handle", "pull-door"}));
+  EXPECT_EQ(d.procedure, (Sequence{"turn-handle", "turn-handle", "pull-door"}));
 }
 
 }  // namespace

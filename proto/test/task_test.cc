@@ -64,8 +64,8 @@ TEST(TaskTest, RedundancyCountsDroppableOps) {
   EXPECT_EQ(mw.redundancy({"open-door"}, free), 0);
   EXPECT_EQ(mw.redundancy({"release-latch", "open-door"}, latched), 0);
   // A retry sequence: the failed first open is droppable.
-  EXPECT_EQ(mw.redundancy({"open-door", "release-latch", "open-door"},
-                          latched), 1);
+  EXPECT_EQ(mw.redundancy({"open-door", "release-latch", "open-door"}, latched),
+            1);
   EXPECT_EQ(mw.redundancy({"open-door"}, latched), std::nullopt);
 }
 
@@ -96,8 +96,8 @@ TEST(TaskTest, TrainingConditionsMatchThePaperTable) {
         << row.task;
   }
   // Without a retry the condition is the sequence itself.
-  EXPECT_EQ(Load("microwave").training_conditions(
-                {{"release-latch", S}, {"open-door", S}}),
+  EXPECT_EQ(Load("microwave")
+                .training_conditions({{"release-latch", S}, {"open-door", S}}),
             (std::vector<Sequence>{{"release-latch", "open-door"}}));
 }
 
@@ -123,8 +123,7 @@ TEST(TaskTest, IntegerTurnsAreStoredExactly) {
   // No candidate uncovers N, so the probe interleaves pulls and twists.
   ASSERT_EQ(pen.probes().size(), 1u);
   EXPECT_TRUE(pen.IsUncovering(pen.probes()[0]));
-  EXPECT_EQ(pen.probes()[0],
-            (Sequence{"pull-cap", "twist-cap", "pull-cap"}));
+  EXPECT_EQ(pen.probes()[0], (Sequence{"pull-cap", "twist-cap", "pull-cap"}));
 }
 
 TEST(TaskTest, OrderImmaterialOpsGiveSeveralOptimalProcedures) {
@@ -140,8 +139,8 @@ TEST(TaskTest, OrderImmaterialOpsGiveSeveralOptimalProcedures) {
                    "effects": {"open": true}}},
     "goal": {"open": true}})");
   ASSERT_TRUE(task.ok()) << task.status().ToString();
-  const auto kappa = task->optimal_for(
-      State(*task, {{"top", true}, {"bottom", true}}));
+  const auto kappa =
+      task->optimal_for(State(*task, {{"top", true}, {"bottom", true}}));
   EXPECT_EQ(kappa, (std::vector<Sequence>{
                        {"release-top", "release-bottom", "open-lid"},
                        {"release-bottom", "release-top", "open-lid"}}));
@@ -167,12 +166,13 @@ TEST(TaskTest, PersistingVariablesCarryOverToTheNextEncounter) {
   EXPECT_TRUE(safe.GoalHolds(left));
   const WorldState next = safe.NextEncounterStart(locked, left);
   // Unlocked stays unlocked; the door and handle were reset.
-  EXPECT_EQ(safe.DescribeState(next, true),
-            (nlohmann::json{{"locked", false}, {"turns_needed", 2},
-                            {"handle", 0}, {"open", false}}));
-  EXPECT_EQ(safe.optimal_for(next),
-            (std::vector<Sequence>{{"turn-handle", "turn-handle",
-                                    "pull-door"}}));
+  EXPECT_EQ(safe.DescribeState(next, true), (nlohmann::json{{"locked", false},
+                                                            {"turns_needed", 2},
+                                                            {"handle", 0},
+                                                            {"open", false}}));
+  EXPECT_EQ(
+      safe.optimal_for(next),
+      (std::vector<Sequence>{{"turn-handle", "turn-handle", "pull-door"}}));
 }
 
 TEST(TaskTest, DerivedSetsForTwoHiddenVariables) {

@@ -47,41 +47,54 @@ TEST(TaskValidationTest, ErrorsNameTheField) {
        },
        kWrong, "operations.open-door.requires.latchd: unknown variable"},
       {"unknown variable in effects",
-       [](json& j) { j["operations"]["release-latch"]["effects"] = {{"x", 1}}; },
+       [](json& j) {
+         j["operations"]["release-latch"]["effects"] = {{"x", 1}};
+       },
        kWrong, "operations.release-latch.effects.x: unknown variable"},
       {"op without effect",
        [](json& j) { j["operations"]["release-latch"].erase("effects"); },
-       kWrong, "operations.release-latch.effects: the operation changes nothing"},
+       kWrong,
+       "operations.release-latch.effects: the operation changes nothing"},
       {"goal unreachable from a hidden state",
-       [](json& j) { j["operations"].erase("release-latch");
-                     j.erase("procedures"); j.erase("probes"); },
+       [](json& j) {
+         j["operations"].erase("release-latch");
+         j.erase("procedures");
+         j.erase("probes");
+       },
        kWrong, "goal: unreachable from hidden state {\"latched\":true}"},
       {"procedure fails from every state",
-       [](json& j) { j["procedures"].push_back({"release-latch"}); },
-       kWrong, "procedures[2]: fails from every hidden state"},
+       [](json& j) { j["procedures"].push_back({"release-latch"}); }, kWrong,
+       "procedures[2]: fails from every hidden state"},
       {"procedure names an unknown op",
-       [](json& j) { j["procedures"][1][0] = "release"; },
-       kWrong, "procedures[1][0]: task 'microwave' has no operation 'release'"},
+       [](json& j) { j["procedures"][1][0] = "release"; }, kWrong,
+       "procedures[1][0]: task 'microwave' has no operation 'release'"},
       {"probe that uncovers nothing",
-       [](json& j) { j["probes"] = json::array({json::array({"release-latch", "open-door"})}); },
+       [](json& j) {
+         j["probes"] =
+             json::array({json::array({"release-latch", "open-door"})});
+       },
        kWrong, "probes[0]: does not uncover the hidden state"},
       {"value of the wrong type",
-       [](json& j) { j["goal"] = {{"open", 1}}; },
+       [](json& j) {
+         j["goal"] = {{"open", 1}};
+       },
        kBad, "goal.open: expected a boolean"},
       {"value outside the domain",
-       [](json& j) { j["variables"]["open"]["initial"] = 3; },
-       kBad, "variables.open.initial: expected a boolean"},
+       [](json& j) { j["variables"]["open"]["initial"] = 3; }, kBad,
+       "variables.open.initial: expected a boolean"},
       {"missing instruction", [](json& j) { j.erase("instruction"); }, kBad,
        "instruction: required"},
-      {"unknown top-level field", [](json& j) { j["procedure"] = json::array(); },
-       kBad, "procedure: unknown field"},
-      {"bad persistence",
-       [](json& j) { j["between_encounters"] = "forever"; }, kBad,
-       "between_encounters: expected \"reset\" or \"persist\""},
+      {"unknown top-level field",
+       [](json& j) { j["procedure"] = json::array(); }, kBad,
+       "procedure: unknown field"},
+      {"bad persistence", [](json& j) { j["between_encounters"] = "forever"; },
+       kBad, "between_encounters: expected \"reset\" or \"persist\""},
       {"empty variables", [](json& j) { j["variables"] = json::object(); },
        kBad, "variables: required"},
       {"duplicate values",
-       [](json& j) { j["variables"]["open"]["values"] = {false, false}; },
+       [](json& j) {
+         j["variables"]["open"]["values"] = {false, false};
+       },
        kBad, "variables.open.values[1]: duplicate value"},
       {"at_least on a boolean",
        [](json& j) {
@@ -90,7 +103,10 @@ TEST(TaskValidationTest, ErrorsNameTheField) {
        },
        kWrong, "at_least needs an integer variable"},
       {"no procedure optimal for a state",
-       [](json& j) { j["procedures"] = json::array({json::array({"open-door"})}); j.erase("probes"); },
+       [](json& j) {
+         j["procedures"] = json::array({json::array({"open-door"})});
+         j.erase("probes");
+       },
        kWrong, "procedures: no listed procedure is optimal for"},
   };
   for (const Case& c : cases) {
@@ -98,8 +114,8 @@ TEST(TaskValidationTest, ErrorsNameTheField) {
     c.mutate(j);
     StatusOr<Task> task = Task::FromJson(j);
     ASSERT_FALSE(task.ok()) << c.what;
-    EXPECT_EQ(task.status().code(), c.code) << c.what << ": "
-                                            << task.status().ToString();
+    EXPECT_EQ(task.status().code(), c.code)
+        << c.what << ": " << task.status().ToString();
     EXPECT_NE(task.status().message().find(c.message_part), std::string::npos)
         << c.what << ": got '" << task.status().message() << "'";
   }
@@ -118,9 +134,9 @@ TEST(TaskValidationTest, OmittedSetsAreDerived) {
   j.erase("probes");
   StatusOr<Task> task = Task::FromJson(j);
   ASSERT_TRUE(task.ok()) << task.status().ToString();
-  EXPECT_EQ(task->procedures(),
-            (std::vector<Sequence>{{"open-door"},
-                                   {"release-latch", "open-door"}}));
+  EXPECT_EQ(
+      task->procedures(),
+      (std::vector<Sequence>{{"open-door"}, {"release-latch", "open-door"}}));
   EXPECT_EQ(task->probes(), std::vector<Sequence>{{"open-door"}});
 }
 

@@ -1,0 +1,67 @@
+// The REST v1 request bodies as C++ values (DESIGN.md §6), parsed and
+// checked for shape. What needs the task (an op the task lacks: 422) is
+// checked by the service that has the catalog.
+#ifndef IOM_PROTO_API_H_
+#define IOM_PROTO_API_H_
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "proto/status.h"
+#include "proto/task.h"
+
+namespace iom {
+
+struct RequestLimits {
+  size_t max_string = 256;           // task, robot_id, object_key, op names
+  size_t max_image_bytes = 8 << 20;  // one decoded image
+  size_t max_frames = 32;
+  size_t max_operations = 256;
+  size_t max_actions = 20'000;
+  size_t max_action_dims = 64;
+};
+
+struct RecallRequest {
+  std::string task;
+  std::string image;  // decoded bytes (JPEG/PNG, checked later)
+  std::string robot_id;
+  std::optional<std::string> object_key;
+};
+
+struct EncounterRequest {
+  std::string task;
+  std::string robot_id;
+  std::optional<int64_t> recall_id;
+  std::optional<int64_t> instance_id;
+  std::optional<std::string> object_key;
+  std::optional<std::string> idempotency_key;
+  std::string first_frame;  // decoded bytes; may be empty if an id is given
+  std::vector<std::string> frames;
+  std::vector<ExecutedOp> operations;
+  std::vector<std::vector<double>> actions;
+  bool success = false;
+  std::optional<Sequence> conditioned_on;
+};
+
+// Decodes an image field: {"data": "<base64>"} or a plain base64 string.
+StatusOr<std::string> ParseImageField(const nlohmann::json& value,
+                                      const std::string& field,
+                                      const RequestLimits& limits);
+
+StatusOr<RecallRequest> ParseRecallRequest(const nlohmann::json& body,
+                                           const RequestLimits& limits);
+StatusOr<EncounterRequest> ParseEncounterRequest(const nlohmann::json& body,
+                                                 const RequestLimits& limits);
+// {"procedure": [op...]} of PUT /v1/instances/{id}/procedures/{task}.
+StatusOr<Sequence> ParseProcedureOverride(const nlohmann::json& body,
+                                          const RequestLimits& limits);
+
+// The encounter without its images, as stored (and served back).
+nlohmann::json EncounterBodyJson(const EncounterRequest& request);
+
+}  // namespace iom
+
+#endif  // IOM_PROTO_API_H_

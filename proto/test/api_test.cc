@@ -1,0 +1,136 @@
+#include "proto/api.h"
+
+#include <gtest/gtest.h>
+
+#include "proto/base64.h"
+#include "proto/json_util.h"
+
+namespace iom {
+namespace {
+
+using json = nlohmann::json;
+
+TEST(Base64Test, RoundTripsEveryTailLength) {
+  for (std::string s : {"", "a", "ab", "abc", "abcd", "\xff\x00\x10"}) {
+    StatusOr<std::string> back = Base64Decode(Base64Encode(s));
+    ASSERT_TRUE(back.ok());
+    EXPECT_EQ(*back, s);
+  }
+  EXPECT_EQ(Base64Encode("hello"), "aGVsbG8=");
+  EXPECT_EQ(*Base64Decode("aGVsbG8"), "hello");     // unpadded
+  EXPECT_EQ(*Base64Decode("aGVs\nbG8="), "hello");  // wrapped
+  EXPECT_EQ(*Base64Decode("data:image/png;base64,aGVsbG8="), "hello");
+}
+
+TEST(Base64Test, RejectsMalformedInput) {
+  for (const char* bad :
+       {"a", "aGVsbG8=x", "a$==", "aGVsbG9=", "====", "data:image/png,aGVs"}) {
+    EXPECT_EQ(Base64Decode(bad).status().code(), StatusCode::kInvalidArgument)
+        << bad;
+  }
+}
+
+TEST(JsonUtilTest, BoundsDepthAndReportsOffsets) {
+  EXPECT_TRUE(ParseJsonBounded("[[[1]]]", 3).ok());
+  StatusOr<json> deep =
+      ParseJsonBounded(std::string(100, '[') + std::string(100, ']'), 32);
+  ASSERT_FALSE(deep.ok());
+  EXPECT_NE(deep.status().message().find("deeper"), std::string::npos);
+  StatusOr<json> bad = ParseJsonBounded("{\"a\": tru}");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("byte"), std::string::npos);
+  EXPECT_FALSE(ParseJsonBounded("\"\xff\xfe\"").ok());  // invalid UTF-8
+}
+
+json Encounter() {
+  return {{"task", "microwave"},
+          {"first_frame", {{"data", Base64Encode("\xff\xd8 jpeg")}}},
+          {"operations",
+           {{{"op", "open-door"}, {"outcome", "failed"}},
+            {{"op", "release-latch"}, {"outcome", "succeeded"}}}},
+          {"success", true}};
+}
+
+TEST(ApiTest, ParsesAnEncounter) {
+  StatusOr<EncounterRequest> req = ParseEncounterRequest(Encounter(), {});
+  ASSERT_TRUE(req.ok()) << req.status().ToString();
+  EXPECT_EQ(req->first_frame, "\xff\xd8 jpeg");
+  ASSERT_EQ(req->operations.size(), 2u);
+  EXPECT_EQ(req->operations[0].outcome, Outcome::kFailed);
+  EXPECT_TRUE(req->success);
+}
+
+TEST(ApiTest, ImageMayBeAPlainBase64String) {
+  json body = {{"task", "door"}, {"image", Base64Encode("png bytes")}};
+  StatusOr<RecallRequest> req = ParseRecallRequest(body, {});
+  ASSERT_TRUE(req.ok());
+  EXPECT_EQ(req->image, "png bytes");
+}
+
+TEST(ApiTest, RejectsBadShapesNamingTheField) {
+  struct Case {
+    std::function<void(json&)> mutate;
+    StatusCode code;
+    std::string field;
+  };
+  const std::vector<Case> cases = {
+      {[](json& j) { j.erase("success"); }, StatusCode::kInvalidArgument,
+       "success"},
+      {[](json& j) { j["success"] = "yes"; }, StatusCode::kInvalidArgument,
+       "success"},
+      {[](json& j) { j.erase("first_frame"); }, StatusCode::kInvalidArgument,
+       "first_frame"},
+      {[](json& j) { j["first_frame"] = 12; }, StatusCode::kInvalidArgument,
+       "first_frame"},
+      {[](json& j) { j["first_frame"] = "!!!"; }, StatusCode::kInvalidArgument,
+       "first_frame"},
+      {[](json& j) { j["operations"][0]["outcome"] = "maybe"; },
+       StatusCode::kInvalidArgument, "operations[0].outcome"},
+      {[](json& j) { j["operations"][1] = "open-door"; },
+       StatusCode::kInvalidArgument, "operations[1]"},
+      {[](json& j) { j["recall_id"] = -3; }, StatusCode::kInvalidArgument,
+       "recall_id"},
+      {[](json& j) { j["recall_id"] = 1e300; }, StatusCode::kInvalidArgument,
+       "recall_id"},
+      {[](json& j) {
+         j["actions"] = {{1.0, "x"}};
+       },
+       StatusCode::kInvalidArgument, "actions[0]"},
+      {[](json& j) { j["tsak"] = "microwave"; }, StatusCode::kInvalidArgument,
+       "body.tsak"},
+      {[](json& j) {
+         j["frames"] = json::array();
+         for (int i = 0; i < 40; ++i) j["frames"].push_back("aGk=");
+       },
+       StatusCode::kPayloadTooLarge, "frames"},
+      {[](json& j) { j["task"] = std::string(300, 'x'); },
+       StatusCode::kInvalidArgument, "task"},
+  };
+  for (const Case& c : cases) {
+    json body = Encounter();
+    c.mutate(body);
+    StatusOr<EncounterRequest> req = ParseEncounterRequest(body, {});
+    ASSERT_FALSE(req.ok()) << c.field;
+    EXPECT_EQ(req.status().code(), c.code) << req.status().ToString();
+    EXPECT_EQ(req.status().message().rfind(c.field, 0), 0u)
+        << "want prefix " << c.field << ", got " << req.status().message();
+  }
+}
+
+TEST(ApiTest, EncounterBodyLeavesImagesOut) {
+  StatusOr<EncounterRequest> req = ParseEncounterRequest(Encounter(), {});
+  ASSERT_TRUE(req.ok());
+  const json stored = EncounterBodyJson(*req);
+  EXPECT_FALSE(stored.contains("first_frame"));
+  EXPECT_EQ(stored["operations"][0]["outcome"], "failed");
+}
+
+TEST(ApiTest, ProcedureOverride) {
+  EXPECT_EQ(*ParseProcedureOverride({{"procedure", {"open-door"}}}, {}),
+            Sequence{"open-door"});
+  EXPECT_FALSE(ParseProcedureOverride({{"procedure", json::array()}}, {}).ok());
+  EXPECT_FALSE(ParseProcedureOverride({{"procedure", "open-door"}}, {}).ok());
+}
+
+}  // namespace
+}  // namespace iom
