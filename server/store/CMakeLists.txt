@@ -1,0 +1,48 @@
+# iom_store: the durable SQLite store (see store.h). The SQL migrations in
+# schema/sql are compiled into the library, so iomd runs from any directory.
+get_filename_component(IOM_STORE_SQL_DIR
+                       ${CMAKE_CURRENT_SOURCE_DIR}/../../schema/sql ABSOLUTE)
+file(GLOB IOM_STORE_MIGRATION_FILES CONFIGURE_DEPENDS
+     ${IOM_STORE_SQL_DIR}/*.sql)
+set(IOM_STORE_MIGRATIONS_CC ${CMAKE_CURRENT_BINARY_DIR}/migrations_data.cc)
+add_custom_command(
+  OUTPUT ${IOM_STORE_MIGRATIONS_CC}
+  COMMAND ${CMAKE_COMMAND} -DSQL_DIR=${IOM_STORE_SQL_DIR}
+          -DOUTPUT=${IOM_STORE_MIGRATIONS_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_sql.cmake
+  DEPENDS ${IOM_STORE_MIGRATION_FILES}
+          ${CMAKE_CURRENT_SOURCE_DIR}/embed_sql.cmake
+  COMMENT "Embedding SQL migrations"
+  VERBATIM)
+
+add_library(iom_store
+  codec.cc
+  migrations.cc
+  read_log.cc
+  read_txn.cc
+  records.cc
+  sqlite.cc
+  store.cc
+  write_log.cc
+  write_txn.cc
+  ${IOM_STORE_MIGRATIONS_CC}
+)
+target_link_libraries(iom_store
+  PUBLIC iom_proto
+  PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
+
+iom_test(store_test
+  SOURCES
+    test/concurrency_test.cc
+    test/migration_test.cc
+    test/sqlite_test.cc
+    test/store_log_test.cc
+    test/store_test.cc
+    test/test_util.cc
+  LIBS iom_store
+  LABELS unit)
+
+iom_test(store_crash_test
+  SOURCES test/crash_test.cc test/test_util.cc
+  LIBS iom_store
+  LABELS fault)

@@ -1,0 +1,164 @@
+// Store under concurrent use: many writer threads, readers alongside them,
+// and competing job claimers.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "server/store/store.h"
+#include "server/store/test/test_util.h"
+
+namespace iom::store {
+namespace {
+
+using ::iom::store::testing::MakeEncounter;
+using ::iom::store::testing::TempDir;
+
+constexpr int kWriters = 8;
+constexpr int kPerWriter = 200;
+
+std::string Key(int writer, int i) {
+  return "w" + std::to_string(writer) + "-" + std::to_string(i);
+}
+
+// Every encounter is written with its frames in one transaction, so a
+// reader must never see one without the other.
+Status CheckSnapshot(ReadTxn& txn, int64_t instance, int64_t* last_count) {
+  IOM_ASSIGN_OR_RETURN(int64_t count, txn.CountEncounters(instance));
+  if (count < *last_count) return Internal("encounter count went backwards");
+  *last_count = count;
+  IOM_ASSIGN_OR_RETURN(auto recent, txn.ListEncounters(instance, 5));
+  for (const EncounterRecord& e : recent) {
+    IOM_ASSIGN_OR_RETURN(auto frames, txn.GetEncounterFrames(e.id));
+    if (static_cast<int64_t>(frames.size()) != e.frame_count) {
+      return Internal("encounter without its frames");
+    }
+  }
+  return Status::Ok();
+}
+
+TEST(StoreConcurrency, ManyWritersAndReaders) {
+  TempDir dir;
+  // NORMAL keeps this test about concurrency, not about fsync speed.
+  auto opened = Store::Open({.path = dir.File("iom.db"),
+                             .synchronous_full = false,
+                             .reader_connections = 2});
+  ASSERT_OK(opened.status());
+  Store& store = **opened;
+  int64_t instance = 0;
+  ASSERT_OK(store.Write([&](WriteTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(instance, txn.CreateInstance(std::nullopt));
+    return Status::Ok();
+  }));
+
+  std::atomic<int> errors{0};
+  std::atomic<bool> writing{true};
+  std::vector<std::thread> threads;
+  for (int w = 0; w < kWriters; ++w) {
+    threads.emplace_back([&, w] {
+      for (int i = 0; i < kPerWriter; ++i) {
+        EncounterRecord e = MakeEncounter("door", Key(w, i));
+        e.instance_id = instance;
+        Status s = store.Write([&](WriteTxn& txn) -> Status {
+          IOM_ASSIGN_OR_RETURN(int64_t id,
+                               txn.InsertEncounter(e, {"frame0", "frame1"}));
+          return txn.EnqueueJob("distill", id, 0).status();
+        });
+        if (!s.ok()) {
+          ADD_FAILURE() << s.ToString();
+          ++errors;
+        }
+      }
+    });
+  }
+  std::atomic<int> reads{0};
+  std::vector<std::thread> readers;
+  for (int r = 0; r < 3; ++r) {  // one more reader thread than connections
+    readers.emplace_back([&] {
+      int64_t last_count = 0;
+      while (writing.load() || reads.load() < 3) {
+        Status s = store.Read([&](ReadTxn& txn) {
+          return CheckSnapshot(txn, instance, &last_count);
+        });
+        if (!s.ok()) {
+          ADD_FAILURE() << s.ToString();
+          ++errors;
+          return;
+        }
+        ++reads;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  writing = false;
+  for (auto& t : readers) t.join();
+
+  EXPECT_EQ(errors.load(), 0);
+  EXPECT_GT(reads.load(), 0);
+  EXPECT_OK(store.Read([&](ReadTxn& txn) -> Status {
+    EXPECT_EQ(*txn.CountEncounters(instance), kWriters * kPerWriter);
+    EXPECT_EQ(*txn.CountJobs(JobState::kQueued), kWriters * kPerWriter);
+    for (int w = 0; w < kWriters; ++w) {
+      for (int i = 0; i < kPerWriter; ++i) {
+        IOM_ASSIGN_OR_RETURN(auto e,
+                             txn.FindEncounterByIdempotencyKey(Key(w, i)));
+        if (!e) return NotFound("lost " + Key(w, i));
+      }
+    }
+    return Status::Ok();
+  }));
+  EXPECT_EQ(*store.IntegrityCheck(), "ok");
+}
+
+TEST(StoreConcurrency, EachJobIsClaimedOnce) {
+  TempDir dir;
+  auto opened =
+      Store::Open({.path = dir.File("iom.db"), .synchronous_full = false});
+  ASSERT_OK(opened.status());
+  Store& store = **opened;
+  constexpr int kJobs = 200;
+  ASSERT_OK(store.Write([&](WriteTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(int64_t e,
+                         txn.InsertEncounter(MakeEncounter("door"), {}));
+    for (int i = 0; i < kJobs; ++i) {
+      IOM_RETURN_IF_ERROR(txn.EnqueueJob("distill", e, i).status());
+    }
+    return Status::Ok();
+  }));
+  std::mutex mu;
+  std::vector<int64_t> claimed;
+  std::vector<std::thread> workers;
+  for (int w = 0; w < 4; ++w) {
+    workers.emplace_back([&] {
+      for (;;) {
+        std::optional<JobRecord> job;
+        Status s = store.Write([&](WriteTxn& txn) -> Status {
+          IOM_ASSIGN_OR_RETURN(job, txn.ClaimNextJob(kJobs));
+          if (!job) return Status::Ok();
+          return txn.FinishJob(job->id, JobState::kDone, "");
+        });
+        if (!s.ok()) {
+          ADD_FAILURE() << s.ToString();
+          return;
+        }
+        if (!job) return;
+        std::lock_guard lock(mu);
+        claimed.push_back(job->id);
+      }
+    });
+  }
+  for (auto& t : workers) t.join();
+  EXPECT_EQ(claimed.size(), static_cast<size_t>(kJobs));
+  EXPECT_EQ(std::set<int64_t>(claimed.begin(), claimed.end()).size(),
+            static_cast<size_t>(kJobs));
+  EXPECT_OK(store.Read([&](ReadTxn& txn) -> Status {
+    EXPECT_EQ(*txn.CountJobs(JobState::kDone), kJobs);
+    return Status::Ok();
+  }));
+}
+
+}  // namespace
+}  // namespace iom::store

@@ -1,0 +1,219 @@
+// WriteTxn: tasks, instances, keys and procedures.
+#include <utility>
+
+#include "server/store/codec.h"
+#include "server/store/txn.h"
+
+namespace iom::store {
+
+using sqlite::Statement;
+
+Status WriteTxn::TouchInstance(int64_t id) {
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("UPDATE instances SET updated_at = ?2 WHERE id = ?1",
+                  "touch instance"));
+  st.BindInt(1, id);
+  st.BindInt(2, clock_.NowMs());
+  IOM_RETURN_IF_ERROR(st.Run());
+  return ExpectOneChange("instance", id);
+}
+
+Status WriteTxn::ExpectOneChange(std::string_view what, int64_t id) {
+  if (db_.Changes() == 1) return Status::Ok();
+  return NotFound(std::string(what) + " " + std::to_string(id) + " not found");
+}
+
+Status WriteTxn::UpsertTask(std::string_view name, std::string_view json) {
+  if (name.empty()) return InvalidArgument("store: task name is empty");
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("INSERT INTO tasks (name, json, updated_at) "
+                  "VALUES (?1, ?2, ?3) ON CONFLICT (name) DO UPDATE SET "
+                  "json = excluded.json, updated_at = excluded.updated_at",
+                  "upsert task"));
+  st.BindText(1, name);
+  st.BindText(2, json);
+  st.BindInt(3, clock_.NowMs());
+  return st.Run();
+}
+
+StatusOr<int64_t> WriteTxn::CreateInstance(
+    const std::optional<std::string>& label) {
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("INSERT INTO instances (label, created_at, updated_at) "
+                  "VALUES (?1, ?2, ?2)",
+                  "create instance"));
+  st.BindOptText(1, label);
+  st.BindInt(2, clock_.NowMs());
+  IOM_RETURN_IF_ERROR(st.Run());
+  return db_.LastInsertRowId();
+}
+
+Status WriteTxn::DeleteInstance(int64_t id) {
+  // Keys, procedures and history go by ON DELETE CASCADE; encounters keep
+  // their rows with instance_id set to NULL (see 0001_initial.sql).
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("DELETE FROM instances WHERE id = ?1", "delete instance"));
+  st.BindInt(1, id);
+  IOM_RETURN_IF_ERROR(st.Run());
+  return ExpectOneChange("instance", id);
+}
+
+StatusOr<int64_t> WriteTxn::AddKeyView(int64_t instance_id,
+                                       std::string_view descriptor,
+                                       std::string_view view_jpeg,
+                                       std::optional<int64_t> encounter_id) {
+  IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("INSERT INTO instance_keys (instance_id, descriptor, "
+                  "view_jpeg, encounter_id, created_at) "
+                  "VALUES (?1, ?2, ?3, ?4, ?5)",
+                  "add key view"));
+  st.BindInt(1, instance_id);
+  st.BindBlob(2, descriptor);
+  st.BindBlob(3, view_jpeg);
+  st.BindOptInt(4, encounter_id);
+  st.BindInt(5, clock_.NowMs());
+  IOM_RETURN_IF_ERROR(st.Run());
+  return db_.LastInsertRowId();
+}
+
+Status WriteTxn::DeleteKeyView(int64_t id) {
+  IOM_ASSIGN_OR_RETURN(Statement st,
+                       db_.Prepare("DELETE FROM instance_keys WHERE id = ?1",
+                                   "delete key view"));
+  st.BindInt(1, id);
+  IOM_RETURN_IF_ERROR(st.Run());
+  return ExpectOneChange("key view", id);
+}
+
+Status WriteTxn::AddExplicitKey(std::string_view kind, std::string_view value,
+                                int64_t instance_id) {
+  IOM_ASSIGN_OR_RETURN(std::optional<int64_t> owner,
+                       FindInstanceByExplicitKey(kind, value));
+  if (owner == instance_id) return Status::Ok();
+  if (owner) {
+    return Conflict("store: " + std::string(kind) + " '" + std::string(value) +
+                    "' already names instance " + std::to_string(*owner));
+  }
+  IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("INSERT INTO explicit_keys (kind, value, instance_id, "
+                  "created_at) VALUES (?1, ?2, ?3, ?4)",
+                  "add explicit key"));
+  st.BindText(1, kind);
+  st.BindText(2, value);
+  st.BindInt(3, instance_id);
+  st.BindInt(4, clock_.NowMs());
+  return st.Run();
+}
+
+namespace {
+
+// One procedure version being written: the current row and its history row.
+struct ProcedureWrite {
+  int64_t instance_id;
+  const ProcedureChange& change;
+  std::string procedure;  // change.procedure, encoded
+  int64_t version;
+  int64_t now;
+};
+
+Status WriteCurrentProcedure(sqlite::Db& db, const ProcedureWrite& w) {
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db.Prepare(
+          "INSERT INTO procedures (instance_id, task, procedure, source, "
+          "model, version, updated_at, state) "
+          "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) "
+          "ON CONFLICT (instance_id, task) DO UPDATE SET "
+          "procedure = excluded.procedure, source = excluded.source, "
+          "model = excluded.model, version = excluded.version, "
+          "updated_at = excluded.updated_at, state = excluded.state",
+          "set procedure"));
+  st.BindInt(1, w.instance_id);
+  st.BindText(2, w.change.task);
+  st.BindText(3, w.procedure);
+  st.BindText(4, ToString(w.change.source));
+  st.BindText(5, w.change.model);
+  st.BindInt(6, w.version);
+  st.BindInt(7, w.now);
+  st.BindText(8, w.change.state);
+  return st.Run();
+}
+
+Status WriteHistory(sqlite::Db& db, const ProcedureWrite& w,
+                    const std::optional<ProcedureRecord>& previous) {
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db.Prepare("INSERT INTO procedure_history (instance_id, task, version, "
+                 "procedure, previous, source, model, reason, encounter_id, "
+                 "created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+                 "record procedure history"));
+  st.BindInt(1, w.instance_id);
+  st.BindText(2, w.change.task);
+  st.BindInt(3, w.version);
+  st.BindText(4, w.procedure);
+  if (previous) {
+    st.BindText(5, internal::EncodeProcedure(previous->procedure));
+  } else {
+    st.BindNull(5);
+  }
+  st.BindText(6, ToString(w.change.source));
+  st.BindText(7, w.change.model);
+  st.BindText(8, w.change.reason);
+  st.BindOptInt(9, w.change.encounter_id);
+  st.BindInt(10, w.now);
+  return st.Run();
+}
+
+}  // namespace
+
+StatusOr<ProcedureRecord> WriteTxn::SetProcedure(
+    int64_t instance_id, const ProcedureChange& change) {
+  if (change.task.empty()) return InvalidArgument("store: task is empty");
+  IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
+  IOM_ASSIGN_OR_RETURN(std::optional<ProcedureRecord> current,
+                       GetProcedure(instance_id, change.task));
+  const ProcedureWrite write{
+      .instance_id = instance_id,
+      .change = change,
+      .procedure = internal::EncodeProcedure(change.procedure),
+      .version = current ? current->version + 1 : 1,
+      .now = clock_.NowMs(),
+  };
+  IOM_RETURN_IF_ERROR(WriteCurrentProcedure(db_, write));
+  IOM_RETURN_IF_ERROR(WriteHistory(db_, write, current));
+  IOM_ASSIGN_OR_RETURN(std::optional<ProcedureRecord> updated,
+                       GetProcedure(instance_id, change.task));
+  if (!updated) return Internal("store: procedure vanished after its write");
+  return std::move(*updated);
+}
+
+Status WriteTxn::UpdateProcedureFlags(int64_t instance_id,
+                                      std::string_view task,
+                                      const ProcedureFlags& flags) {
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("UPDATE procedures SET contradictions = ?3, ambiguous = ?4, "
+                  "state = ?5, updated_at = ?6 "
+                  "WHERE instance_id = ?1 AND task = ?2",
+                  "update procedure flags"));
+  st.BindInt(1, instance_id);
+  st.BindText(2, task);
+  st.BindInt(3, flags.contradictions);
+  st.BindInt(4, flags.ambiguous ? 1 : 0);
+  st.BindText(5, flags.state);
+  st.BindInt(6, clock_.NowMs());
+  IOM_RETURN_IF_ERROR(st.Run());
+  if (db_.Changes() == 1) return Status::Ok();
+  return NotFound("instance " + std::to_string(instance_id) +
+                  " has no procedure for task '" + std::string(task) + "'");
+}
+
+}  // namespace iom::store
