@@ -105,10 +105,11 @@ class [[nodiscard]] StatusOr {
   Status status() const { return ok() ? Status::Ok() : std::get<Status>(rep_); }
   const T& value() const& { return std::get<T>(rep_); }
   T& value() & { return std::get<T>(rep_); }
-  T&& value() && { return std::get<T>(std::move(rep_)); }
+  // By value, so `for (auto& x : *MakeStatusOr())` cannot dangle.
+  T value() && { return std::get<T>(std::move(rep_)); }
   const T& operator*() const& { return value(); }
   T& operator*() & { return value(); }
-  T&& operator*() && { return std::move(*this).value(); }
+  T operator*() && { return std::move(*this).value(); }
   const T* operator->() const { return &value(); }
   T* operator->() { return &value(); }
 
