@@ -31,18 +31,25 @@ CREATE TABLE instances (
   updated_at INTEGER NOT NULL
 );
 
--- Appearance key views: a global descriptor (format owned by server/recog)
--- and the JPEG it was computed from, so descriptors can be recomputed when
--- the descriptor changes.
+-- Appearance key views: a descriptor (format owned by server/recog) per
+-- view of an instance.
 CREATE TABLE instance_keys (
   id           INTEGER PRIMARY KEY AUTOINCREMENT,
   instance_id  INTEGER NOT NULL REFERENCES instances(id) ON DELETE CASCADE,
   descriptor   BLOB NOT NULL,
-  view_jpeg    BLOB NOT NULL,
   encounter_id INTEGER,
   created_at   INTEGER NOT NULL
 );
 CREATE INDEX instance_keys_by_instance ON instance_keys(instance_id, id);
+
+-- The JPEG a key view was computed from (to show it, and to recompute
+-- descriptors when the descriptor changes). A table of its own so that the
+-- start-up scan of all descriptors does not page through images; no row
+-- when a view was stored without one.
+CREATE TABLE instance_key_images (
+  key_id INTEGER PRIMARY KEY REFERENCES instance_keys(id) ON DELETE CASCADE,
+  jpeg   BLOB NOT NULL
+);
 
 -- Explicit keys: a client object_key, a QR/fiducial payload. One key names
 -- at most one instance.

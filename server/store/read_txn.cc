@@ -186,7 +186,7 @@ Status ReadTxn::ForEachKeyView(const KeyViewVisitor& visit) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT instance_id, id, descriptor FROM instance_keys "
-                  "ORDER BY instance_id, id",
+                  "ORDER BY id",
                   "scan key views"));
   for (;;) {
     IOM_ASSIGN_OR_RETURN(bool row, st.Step());
@@ -198,7 +198,9 @@ Status ReadTxn::ForEachKeyView(const KeyViewVisitor& visit) {
 StatusOr<std::string> ReadTxn::GetKeyViewJpeg(int64_t key_view_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
-      db_.Prepare("SELECT view_jpeg FROM instance_keys WHERE id = ?1",
+      db_.Prepare("SELECT coalesce(i.jpeg, x'') FROM instance_keys k "
+                  "LEFT JOIN instance_key_images i ON i.key_id = k.id "
+                  "WHERE k.id = ?1",
                   "get key view image"));
   st.BindInt(1, key_view_id);
   IOM_ASSIGN_OR_RETURN(bool row, st.Step());
@@ -211,9 +213,9 @@ StatusOr<std::string> ReadTxn::GetKeyViewJpeg(int64_t key_view_id) {
 StatusOr<std::string> ReadTxn::GetFirstKeyViewJpeg(int64_t instance_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
-      db_.Prepare("SELECT view_jpeg FROM instance_keys "
-                  "WHERE instance_id = ?1 AND length(view_jpeg) > 0 "
-                  "ORDER BY id LIMIT 1",
+      db_.Prepare("SELECT i.jpeg FROM instance_keys k "
+                  "JOIN instance_key_images i ON i.key_id = k.id "
+                  "WHERE k.instance_id = ?1 ORDER BY k.id LIMIT 1",
                   "get instance image"));
   st.BindInt(1, instance_id);
   IOM_ASSIGN_OR_RETURN(bool row, st.Step());

@@ -219,12 +219,14 @@ Status Db::Configure() {
 }
 
 StatusOr<Statement> Db::Prepare(std::string_view sql, std::string_view op) {
-  auto [it, inserted] = cache_.try_emplace(std::string(sql));
-  CachedStatement& slot = it->second;
-  if (!inserted && !slot.in_use) {
-    slot.in_use = true;
-    return Statement(this, slot.stmt, &slot.in_use, op);
+  auto it = cache_.find(sql);
+  if (it != cache_.end() && !it->second.in_use) {
+    it->second.in_use = true;
+    return Statement(this, it->second.stmt, &it->second.in_use, op);
   }
+  const bool inserted = it == cache_.end();
+  if (inserted) it = cache_.try_emplace(std::string(sql)).first;
+  CachedStatement& slot = it->second;
   sqlite3_stmt* stmt = nullptr;
   int rc = sqlite3_prepare_v3(db_, sql.data(), static_cast<int>(sql.size()),
                               inserted ? SQLITE_PREPARE_PERSISTENT : 0, &stmt,

@@ -148,6 +148,14 @@ class Db {
     sqlite3_stmt* stmt = nullptr;
     bool in_use = false;
   };
+  // Lets the cache be searched by string_view, without building a key
+  // string on every query.
+  struct SqlHash {
+    using is_transparent = void;
+    size_t operator()(std::string_view sql) const {
+      return std::hash<std::string_view>()(sql);
+    }
+  };
 
   Db(sqlite3* db, std::string path, const DbOptions& options);
   Status Configure();
@@ -155,7 +163,8 @@ class Db {
   sqlite3* db_;
   std::string path_;
   DbOptions options_;
-  std::unordered_map<std::string, CachedStatement> cache_;
+  std::unordered_map<std::string, CachedStatement, SqlHash, std::equal_to<>>
+      cache_;
 };
 
 // Runs `fn` inside a transaction on `db`: COMMIT when it returns OK,

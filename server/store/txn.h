@@ -57,9 +57,10 @@ class ReadTxn {
   StatusOr<std::vector<ExplicitKeyRecord>> ListExplicitKeys(
       int64_t instance_id);
   StatusOr<std::vector<KeyViewRecord>> ListKeyViews(int64_t instance_id);
-  // Every key view of every instance, by instance then key view id; for
-  // rebuilding the in-memory recognition index at start.
+  // Every key view of every instance, oldest first; for rebuilding the
+  // in-memory recognition index at start.
   Status ForEachKeyView(const KeyViewVisitor& visit);
+  // "" if the view was stored without an image.
   StatusOr<std::string> GetKeyViewJpeg(int64_t key_view_id);
   // The JPEG of the instance's oldest key view; kNotFound if it has none.
   StatusOr<std::string> GetFirstKeyViewJpeg(int64_t instance_id);
@@ -110,7 +111,7 @@ class WriteTxn : public ReadTxn {
   // history. Its encounters stay, with instance_id set to NULL.
   Status DeleteInstance(int64_t id);
 
-  // Keys.
+  // Keys. An empty `view_jpeg` stores the view without an image.
   StatusOr<int64_t> AddKeyView(int64_t instance_id, std::string_view descriptor,
                                std::string_view view_jpeg,
                                std::optional<int64_t> encounter_id);

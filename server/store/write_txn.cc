@@ -67,19 +67,30 @@ StatusOr<int64_t> WriteTxn::AddKeyView(int64_t instance_id,
                                        std::string_view view_jpeg,
                                        std::optional<int64_t> encounter_id) {
   IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
+  int64_t id = 0;
+  {
+    IOM_ASSIGN_OR_RETURN(
+        Statement st,
+        db_.Prepare("INSERT INTO instance_keys (instance_id, descriptor, "
+                    "encounter_id, created_at) VALUES (?1, ?2, ?3, ?4)",
+                    "add key view"));
+    st.BindInt(1, instance_id);
+    st.BindBlob(2, descriptor);
+    st.BindOptInt(3, encounter_id);
+    st.BindInt(4, clock_.NowMs());
+    IOM_RETURN_IF_ERROR(st.Run());
+    id = db_.LastInsertRowId();
+  }
+  if (view_jpeg.empty()) return id;
   IOM_ASSIGN_OR_RETURN(
       Statement st,
-      db_.Prepare("INSERT INTO instance_keys (instance_id, descriptor, "
-                  "view_jpeg, encounter_id, created_at) "
-                  "VALUES (?1, ?2, ?3, ?4, ?5)",
-                  "add key view"));
-  st.BindInt(1, instance_id);
-  st.BindBlob(2, descriptor);
-  st.BindBlob(3, view_jpeg);
-  st.BindOptInt(4, encounter_id);
-  st.BindInt(5, clock_.NowMs());
+      db_.Prepare("INSERT INTO instance_key_images (key_id, jpeg) "
+                  "VALUES (?1, ?2)",
+                  "add key view image"));
+  st.BindInt(1, id);
+  st.BindBlob(2, view_jpeg);
   IOM_RETURN_IF_ERROR(st.Run());
-  return db_.LastInsertRowId();
+  return id;
 }
 
 Status WriteTxn::DeleteKeyView(int64_t id) {

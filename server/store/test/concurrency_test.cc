@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <functional>
+#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
@@ -40,6 +42,43 @@ Status CheckSnapshot(ReadTxn& txn, int64_t instance, int64_t* last_count) {
   return Status::Ok();
 }
 
+// One writer thread: kPerWriter encounters, each with its frames and a job.
+void WriteEncounters(Store& store, int writer, int64_t instance,
+                     std::atomic<int>* errors) {
+  for (int i = 0; i < kPerWriter; ++i) {
+    EncounterRecord e = MakeEncounter("door", Key(writer, i));
+    e.instance_id = instance;
+    Status s = store.Write([&](WriteTxn& txn) -> Status {
+      IOM_ASSIGN_OR_RETURN(int64_t id,
+                           txn.InsertEncounter(e, {"frame0", "frame1"}));
+      return txn.EnqueueJob("distill", id, 0).status();
+    });
+    if (!s.ok()) {
+      ADD_FAILURE() << s.ToString();
+      ++*errors;
+    }
+  }
+}
+
+// One reader thread: snapshot checks until the writers are done (and at
+// least a few reads happened overall).
+void ReadWhileWriting(Store& store, int64_t instance,
+                      const std::atomic<bool>& writing, std::atomic<int>* reads,
+                      std::atomic<int>* errors) {
+  int64_t last_count = 0;
+  while (writing.load() || reads->load() < 3) {
+    Status s = store.Read([&](ReadTxn& txn) {
+      return CheckSnapshot(txn, instance, &last_count);
+    });
+    if (!s.ok()) {
+      ADD_FAILURE() << s.ToString();
+      ++*errors;
+      return;
+    }
+    ++*reads;
+  }
+}
+
 TEST(StoreConcurrency, ManyWritersAndReaders) {
   TempDir dir;
   // NORMAL keeps this test about concurrency, not about fsync speed.
@@ -54,50 +93,22 @@ TEST(StoreConcurrency, ManyWritersAndReaders) {
     return Status::Ok();
   }));
 
-  std::atomic<int> errors{0};
+  std::atomic<int> errors{0}, reads{0};
   std::atomic<bool> writing{true};
-  std::vector<std::thread> threads;
+  std::vector<std::thread> writers, readers;
   for (int w = 0; w < kWriters; ++w) {
-    threads.emplace_back([&, w] {
-      for (int i = 0; i < kPerWriter; ++i) {
-        EncounterRecord e = MakeEncounter("door", Key(w, i));
-        e.instance_id = instance;
-        Status s = store.Write([&](WriteTxn& txn) -> Status {
-          IOM_ASSIGN_OR_RETURN(int64_t id,
-                               txn.InsertEncounter(e, {"frame0", "frame1"}));
-          return txn.EnqueueJob("distill", id, 0).status();
-        });
-        if (!s.ok()) {
-          ADD_FAILURE() << s.ToString();
-          ++errors;
-        }
-      }
-    });
+    writers.emplace_back(WriteEncounters, std::ref(store), w, instance,
+                         &errors);
   }
-  std::atomic<int> reads{0};
-  std::vector<std::thread> readers;
   for (int r = 0; r < 3; ++r) {  // one more reader thread than connections
-    readers.emplace_back([&] {
-      int64_t last_count = 0;
-      while (writing.load() || reads.load() < 3) {
-        Status s = store.Read([&](ReadTxn& txn) {
-          return CheckSnapshot(txn, instance, &last_count);
-        });
-        if (!s.ok()) {
-          ADD_FAILURE() << s.ToString();
-          ++errors;
-          return;
-        }
-        ++reads;
-      }
-    });
+    readers.emplace_back(ReadWhileWriting, std::ref(store), instance,
+                         std::cref(writing), &reads, &errors);
   }
-  for (auto& t : threads) t.join();
+  for (auto& t : writers) t.join();
   writing = false;
   for (auto& t : readers) t.join();
 
   EXPECT_EQ(errors.load(), 0);
-  EXPECT_GT(reads.load(), 0);
   EXPECT_OK(store.Read([&](ReadTxn& txn) -> Status {
     EXPECT_EQ(*txn.CountEncounters(instance), kWriters * kPerWriter);
     EXPECT_EQ(*txn.CountJobs(JobState::kQueued), kWriters * kPerWriter);

@@ -101,6 +101,9 @@ std::vector<Ack> RunRound(const std::string& path, int round, int kill_after) {
   while (read(fds[0], &ack, sizeof ack) == sizeof ack) {
     acks.push_back(ack);
     if (!killed && static_cast<int>(acks.size()) >= kill_after) {
+      // A different pause each round moves the kill to a different point
+      // of the writer's next transaction (BEGIN, inserts, COMMIT, fsync).
+      usleep(static_cast<useconds_t>(round) * 700);
       kill(pid, SIGKILL);
       killed = true;
     }

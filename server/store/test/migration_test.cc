@@ -52,9 +52,9 @@ TEST(Migrations, EmptyFileGetsTheWholeSchemaInWalMode) {
   EXPECT_EQ((*store)->schema_version(), LatestSchemaVersion());
   auto db = OpenRaw(dir.File("iom.db"));
   for (const char* table :
-       {"tasks", "instances", "instance_keys", "explicit_keys", "procedures",
-        "procedure_history", "encounters", "encounter_frames", "recalls",
-        "jobs"}) {
+       {"tasks", "instances", "instance_keys", "instance_key_images",
+        "explicit_keys", "procedures", "procedure_history", "encounters",
+        "encounter_frames", "recalls", "jobs"}) {
     EXPECT_EQ(TableCount(*db, table), 1) << table;
   }
   EXPECT_EQ(*db->PragmaInt("user_version"), LatestSchemaVersion());

@@ -149,11 +149,12 @@ TEST_F(StoreTest, KeyViewsRoundTrip) {
           return Status::Ok();
         }));
     EXPECT_EQ(scanned.size(), 3u);
-    EXPECT_EQ(scanned[1], std::make_tuple(a, v3, std::string("desc-a2")));
-    EXPECT_EQ(scanned[2], std::make_tuple(b, v2, std::string("desc-b")));
+    EXPECT_EQ(scanned[1], std::make_tuple(b, v2, std::string("desc-b")));
+    EXPECT_EQ(scanned[2], std::make_tuple(a, v3, std::string("desc-a2")));
     // The first view with an image, skipping the one stored without.
     EXPECT_EQ(*txn.GetFirstKeyViewJpeg(a), "jpeg-a2");
     EXPECT_EQ(*txn.GetKeyViewJpeg(v2), "jpeg-b");
+    EXPECT_EQ(*txn.GetKeyViewJpeg(v1), "");
     EXPECT_EQ(txn.GetKeyViewJpeg(v3 + 5).status().code(),
               StatusCode::kNotFound);
     return Status::Ok();
@@ -339,6 +340,8 @@ TEST_F(StoreTest, DeleteInstanceCascadesButKeepsEncounters) {
   EXPECT_OK(store_->Read([&](ReadTxn& txn) -> Status {
     EXPECT_EQ(txn.GetInstance(a).status().code(), StatusCode::kNotFound);
     EXPECT_TRUE(txn.ListKeyViews(a)->empty());
+    EXPECT_EQ(txn.GetFirstKeyViewJpeg(a).status().code(),
+              StatusCode::kNotFound);
     EXPECT_TRUE(txn.ListExplicitKeys(a)->empty());
     EXPECT_FALSE(
         txn.FindInstanceByExplicitKey("object_key", "k" + std::to_string(a))
