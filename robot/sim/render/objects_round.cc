@@ -1,0 +1,277 @@
+// Round objects: bottle, pen, pressure cooker and lamp. Their rotating caps
+// and lids show a turn through parts that travel around the axis (grip
+// ridges, a clip, a handle, a marker), visible only on the near side.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+
+#include "robot/sim/render/objects.h"
+#include "robot/sim/render/parts.h"
+#include "robot/sim/render/rng.h"
+
+namespace iom::sim {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const Color kWhite(255, 255, 255);
+
+// Half-width of a bottle at height y (model units).
+double BottleHalfWidth(const Appearance& a, double y, double neck_end) {
+  const double half = a.aspect / 2, neck = half * a.split;
+  const double shoulder = 0.1 + a.corner;
+  if (y <= neck_end) return neck;
+  const double t = std::min(1.0, (y - neck_end) / shoulder);
+  const double rise = a.body_variant == 1
+                          ? std::pow(t, 0.3)
+                          : std::sqrt(1.0 - (1.0 - t) * (1.0 - t));
+  const double u = (y - neck_end) / (1.0 - neck_end);  // 0 at neck, 1 at base
+  double full = half;
+  if (a.body_variant == 2) full = half * (0.8 + 0.2 * u);
+  if (a.body_variant == 3)
+    full = half * std::sqrt(std::max(0.05, 1.0 - std::pow(2 * u - 1.1, 4)));
+  if (a.body_variant == 4) full = half * (1.0 - 0.16 * std::sin(kPi * u));
+  const double bottom = std::min(1.0, (1.0 - y) / 0.03);  // rounded base edge
+  return (neck + (full - neck) * rise) * (0.92 + 0.08 * std::sqrt(bottom));
+}
+
+// A rotating cap: ridges and a marker travel with `turn`.
+void DrawCap(Painter& p, const Appearance& a, const cv::Rect2d& r,
+             double turn) {
+  const double cx = r.x + r.width / 2, radius = r.width / 2;
+  const Surface surface{a.accent, {}, Shading::kCylinder};
+  if (a.cap == CapStyle::kDome) {
+    p.Fill(EllipsePoly({cx, r.y + 0.2 * r.height}, {radius, 0.3 * r.height}),
+           surface, 0);
+  }
+  if (a.cap == CapStyle::kSport) {
+    p.Fill(RectPoly({cx - radius * 0.35, r.y - 0.45 * r.height, radius * 0.7,
+                     0.6 * r.height},
+                    0.02),
+           Surface{Shade(a.accent, 0.8), {}, Shading::kCylinder}, 0);
+  }
+  p.Fill(RectPoly(r, 0.015), surface, 0);
+  const double phase = 2 * kPi * turn;
+  if (a.cap == CapStyle::kRibbed) {
+    constexpr int kRidges = 16;
+    for (int k = 0; k < kRidges; ++k) {
+      const double phi = 2 * kPi * k / kRidges + phase;
+      if (std::cos(phi) < 0.15) continue;
+      const double x = cx + radius * 0.95 * std::sin(phi);
+      p.Line({x, r.y + 0.1 * r.height}, {x, r.br().y - 0.1 * r.height},
+             0.012 * std::cos(phi) + 0.003, Shade(a.accent, 0.55));
+    }
+  }
+  if (a.cap == CapStyle::kFlip) {
+    p.Line({r.x, r.y + 0.35 * r.height}, {r.br().x, r.y + 0.35 * r.height},
+           0.006, Shade(a.accent, 0.5));
+  }
+  const double mphi = phase + 0.6;  // the printed marker on the cap skirt
+  if (std::cos(mphi) > 0.1) {
+    p.Circle({cx + radius * 0.8 * std::sin(mphi), r.y + 0.62 * r.height},
+             0.12 * r.height * std::cos(mphi), a.logo.color);
+  }
+}
+
+}  // namespace
+
+void DrawBottle(Painter& p, const Appearance& a, const RenderState& s) {
+  const double cx = a.aspect / 2, cap_h = 0.12, neck_end = 0.22;
+  Poly outline;
+  for (int i = 0; i <= 48; ++i) {
+    const double y = cap_h + (1.0 - cap_h) * i / 48.0;
+    outline.emplace_back(cx - BottleHalfWidth(a, y, neck_end), y);
+  }
+  for (int i = 48; i >= 0; --i) {
+    const double y = cap_h + (1.0 - cap_h) * i / 48.0;
+    outline.emplace_back(cx + BottleHalfWidth(a, y, neck_end), y);
+  }
+  p.Fill(outline, Surface{a.body, a.body_texture, Shading::kCylinder},
+         a.detail_seed);
+  const double neck = a.aspect / 2 * a.split;
+  for (int i = 0; i < 3 && s.lift > 0.05;
+       ++i) {  // threads show once the cap is off
+    const double y = cap_h + 0.012 + i * 0.022;
+    p.Line({cx - neck, y + 0.012}, {cx + neck, y}, 0.006, Shade(a.body, 0.6));
+  }
+  // The label band, as wide as the narrowest point it wraps.
+  const double top = neck_end + 0.1 + a.corner + 0.05, bottom = 0.9;
+  double half = a.aspect;
+  for (double y = top; y <= bottom; y += 0.05)
+    half = std::min(half, BottleHalfWidth(a, y, neck_end));
+  const cv::Rect2d band(cx - half, top, 2 * half, bottom - top);
+  p.Fill(RectPoly(band),
+         Surface{a.label.background, a.panel_texture, Shading::kCylinder},
+         a.detail_seed + 1);
+  p.Rect({band.x, band.y + band.height * 0.3, band.width, band.height * 0.4},
+         Mix(a.label.background, kWhite, 0.15));
+  DrawLabel(p, a.label,
+            {band.x + 0.03, band.y + band.height * 0.3, band.width - 0.06,
+             band.height * 0.4},
+            false);
+  DrawLogo(p, a.logo, {cx, band.y + band.height * 0.15}, 0.6 * band.width * 0.3,
+           a.label.background);
+  // Unscrewed but seated, the cap rides a hairline higher (the narrow gap).
+  const double raise = s.lift * 0.18 + (std::fabs(s.turn) > 0.01 ? 0.012 : 0.0);
+  DrawCap(p, a, {cx - neck * 1.2, -raise, 2.4 * neck, cap_h}, s.turn);
+  DrawMarks(p, a);
+}
+
+void DrawPen(Painter& p, const Appearance& a, const RenderState& s) {
+  const double len = a.aspect, cap_len = a.split * len;
+  const double end = a.body_variant == 2 ? len - 0.35 : len;
+  if (a.body_variant == 2) {
+    p.Fill(RectPoly({end - 0.1, 0.28, 0.45, 0.44}, 0.1),
+           Surface{a.accent, {}, Shading::kTube}, 0);
+  }
+  p.Fill(RectPoly({cap_len * 0.5, 0.04, end - cap_len * 0.5, 0.92}, 0.4),
+         Surface{a.body, a.body_texture, Shading::kTube}, a.detail_seed);
+  if (a.body_variant == 1) {  // hexagonal barrel facets
+    for (double y : {0.33, 0.67})
+      p.Line({cap_len, y}, {end - 0.3, y}, 0.012, Shade(a.body, 0.7));
+  }
+  // Grip rings and writing tip, revealed as the cap comes off.
+  for (int i = 0; i < a.part_count; ++i) {
+    const double x = cap_len - 0.25 - i * 0.22;
+    p.Rect({x, 0.1, 0.1, 0.8}, Shade(a.trim, 0.5), 0.04);
+  }
+  p.Fill(Poly{{0.35, 0.2}, {0.35, 0.8}, {-0.35, 0.55}, {-0.35, 0.45}},
+         Surface{Color(185, 185, 190), {}, Shading::kTube}, 0);
+  p.Line({-0.35, 0.5}, {-0.55, 0.5}, 0.05, Color(40, 40, 40));
+  const cv::Rect2d print(cap_len + 0.4, 0.2, (end - cap_len) * 0.6, 0.6);
+  p.Text(a.label.brand, {print.x, print.y, print.width * 0.6, print.height},
+         a.label.font, a.label.ink);
+  p.Text(a.label.model,
+         {print.x + print.width * 0.65, 0.3, print.width * 0.35, 0.4},
+         cv::FONT_HERSHEY_SIMPLEX, a.label.ink);
+  // The cap, pulled off to the left when lifted.
+  const double x0 = -s.lift * (cap_len + 0.8);
+  p.Fill(RectPoly({x0 - 0.1, 0.0, cap_len + 0.1, 1.0}, 0.45),
+         Surface{a.accent, a.panel_texture, Shading::kTube}, a.detail_seed + 3);
+  p.Rect({x0 + cap_len - 0.18, 0.0, 0.18, 1.0}, Shade(a.trim, 1.1), 0.03);
+  DrawLogo(p, a.logo, {x0 + cap_len * 0.35, 0.5}, 0.55, a.accent);
+  const double phi = 2 * kPi * s.turn;
+  if (std::sin(phi) > -0.15 ||
+      std::cos(phi) > 0.5) {  // the clip, on the near side
+    const double y = 0.5 - 0.58 * std::cos(phi);
+    const double w = 0.08 + 0.14 * std::fabs(std::sin(phi));
+    p.Fill(RectPoly({x0 + cap_len * 0.15, y - w / 2, cap_len * 0.72, w}, w / 2),
+           Surface{a.trim, {}, Shading::kTopLight}, 0);
+  }
+  DrawMarks(p, a);
+}
+
+void DrawPressureCooker(Painter& p, const Appearance& a, const RenderState& s) {
+  const double w = a.aspect, cx = w / 2;
+  const double pot_top = a.split + 0.12;
+  const cv::Rect2d pot(0.1 * w, pot_top, 0.8 * w, 0.97 - pot_top);
+  const Surface handle{a.accent, {}, Shading::kTopLight};
+  if (a.body_variant == 0) {  // one long handle
+    p.Fill(RectPoly({pot.br().x - 0.02, pot_top + 0.02, 0.34 * w, 0.09}, 0.04),
+           handle, 0);
+  } else {  // two loop handles
+    for (double x : {pot.x - 0.12, pot.br().x}) {
+      p.Fill(RectPoly({x, pot_top + 0.04, 0.12, 0.08}, 0.03), handle, 0);
+    }
+  }
+  p.Fill(RectPoly(pot, 0.1),
+         Surface{a.body, a.body_texture, Shading::kCylinder}, a.detail_seed);
+  p.Rect({pot.x, pot_top, pot.width, 0.03}, Shade(a.body, 0.75));
+  p.Circle({cx, pot_top + 0.015}, 0.012, a.logo.color);  // fixed alignment mark
+  DrawLabel(p, a.label,
+            {pot.x + 0.08, pot.y + 0.12, pot.width - 0.16, pot.height * 0.45},
+            true);
+  // The lid: rim, dome, turning handle, valve.
+  const double lift = s.lift * 0.32;
+  if (lift > 0.01)
+    p.Fill(EllipsePoly({cx, pot_top}, {pot.width / 2, 0.04}),
+           Color(30, 30, 32));
+  const double rim = pot_top - lift;
+  const Surface lid{a.panel, {}, Shading::kCylinder};
+  p.Fill(EllipsePoly({cx, rim}, {pot.width * 0.52, a.split}), lid, 0);
+  p.Fill(RectPoly({pot.x - 0.03 * w, rim - 0.04, pot.width + 0.06 * w, 0.05},
+                  0.02),
+         lid, 0);
+  const double phi = 2 * kPi * s.turn;
+  if (std::cos(phi) > 0.1) {
+    p.Fill(Poly{{cx + pot.width * 0.5 * std::sin(phi) - 0.02, rim - 0.045},
+                {cx + pot.width * 0.5 * std::sin(phi) + 0.02, rim - 0.045},
+                {cx + pot.width * 0.5 * std::sin(phi), rim - 0.01}},
+           a.logo.color);
+  }
+  DrawLogo(p, a.logo, {cx - 0.22 * w, rim - 0.45 * a.split}, 0.1, a.panel);
+  const cv::Point2d hub(cx, rim - a.split + 0.02);
+  const cv::Point2d arm(0.4 * w * std::cos(phi),
+                        -0.25 * 0.4 * w * std::sin(phi));
+  const Color grip =
+      a.handle == HandleStyle::kBar ? a.accent : Shade(a.trim, 0.5);
+  p.Line(hub - arm * 0.3, hub + arm, 0.08 * a.handle_size, grip);
+  p.Circle(hub + arm, 0.05, Shade(grip, 1.4));
+  if (a.handle != HandleStyle::kBar) {
+    DrawHandle(p, a.handle, hub, 0.25, false, a.accent, s.turn * 360.0);
+  }
+  const double valve = s.released ? 0.05 : 0.0;
+  p.Fill(
+      RectPoly({cx + 0.12 * w, hub.y - 0.06 - valve, 0.06, 0.07 + valve}, 0.01),
+      Surface{a.trim, {}, Shading::kCylinder}, 0);
+  DrawMarks(p, a);
+}
+
+void DrawLamp(Painter& p, const Appearance& a, const RenderState& s) {
+  const double w = a.aspect, cx = w / 2, shade_h = a.split;
+  Rng rng(a.detail_seed);
+  const int base_style = rng.Int(0, 2);
+  // Stem, with an ornament on some models.
+  p.Fill(RectPoly({cx - 0.025, shade_h * 0.6, 0.05, 0.88 - shade_h * 0.6}),
+         Surface{a.trim, {}, Shading::kCylinder}, 0);
+  if (rng.Chance(0.5)) {
+    p.Fill(EllipsePoly({cx, (shade_h + 0.88) / 2}, {0.07, 0.09}),
+           Surface{a.trim, {}, Shading::kSphere}, 0);
+  }
+  const Surface base{a.body, a.body_texture, Shading::kCylinder};
+  if (base_style == 0) {
+    p.Fill(EllipsePoly({cx, 0.95}, {0.42 * w, 0.05}), Shade(a.body, 0.6));
+    p.Fill(RectPoly({cx - 0.42 * w, 0.86, 0.84 * w, 0.09}, 0.03), base,
+           a.detail_seed);
+  } else if (base_style == 1) {
+    p.Fill(RectPoly({cx - 0.3 * w, 0.84, 0.6 * w, 0.16}, 0.01), base,
+           a.detail_seed);
+  } else {
+    p.Fill(EllipsePoly({cx, 0.8}, {0.24 * w, 0.18}), base, a.detail_seed);
+    p.Fill(RectPoly({cx - 0.2 * w, 0.94, 0.4 * w, 0.06}, 0.01),
+           Shade(a.body, 0.7));
+  }
+  DrawHandle(p,
+             a.handle == HandleStyle::kButton ? HandleStyle::kButton
+                                              : HandleStyle::kKnob,
+             {cx + 0.14 * w, 0.92}, 0.18, false, a.accent, s.turn * 360.0);
+  if (s.light_on) {  // bulb and glow below the shade
+    p.Fill(EllipsePoly({cx, shade_h + 0.02}, {0.09, 0.07}),
+           Color(200, 250, 255));
+  }
+  Poly shade;
+  const double top_w =
+      a.body_variant == 1 ? 0.5 * w : (a.body_variant == 3 ? w : 0.86 * w);
+  if (a.body_variant == 2) {
+    shade = EllipsePoly({cx, shade_h}, {w / 2, shade_h}, 0, 48);
+    shade.erase(shade.begin() + 1, shade.begin() + 24);  // keep the upper half
+  } else {
+    shade = {
+        {cx - top_w / 2, 0}, {cx + top_w / 2, 0}, {w, shade_h}, {0, shade_h}};
+  }
+  const Color cloth =
+      s.light_on ? Mix(a.panel, Color(190, 245, 255), 0.55) : a.panel;
+  p.Fill(shade, Surface{cloth, a.panel_texture, Shading::kCylinder},
+         a.detail_seed + 1);
+  if (a.body_variant == 3) {
+    for (double f : {0.25, 0.5, 0.75})
+      p.Line({w * f, 0}, {w * f, shade_h}, 0.008, Shade(cloth, 0.7));
+  }
+  p.Rect({0, shade_h - 0.025, w, 0.025}, Shade(a.trim, 0.9));
+  DrawLogo(p, a.logo, {cx + 0.15 * w * (a.logo.pos.x - 0.5), shade_h * 0.55},
+           0.12, cloth);
+  DrawLabel(p, a.label, {cx - 0.2 * w, 0.87, 0.25 * w, 0.06}, true);
+  DrawMarks(p, a);
+}
+
+}  // namespace iom::sim
