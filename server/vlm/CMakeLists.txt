@@ -28,13 +28,18 @@ iom_test(vlm_test
   LIBS iom_vlm
   LABELS unit)
 
+if(IOM_BUILD_TESTS)
+  find_package(JPEG REQUIRED)  # test images
+endif()
 # Runs the client against the real mock VLM process (build/bin/iom-mock-vlm).
 iom_test(vlm_integration_test
   SOURCES
     test/mock_process.cc
+    test/test_images.cc
+    test/client_fault_test.cc
     test/client_integration_test.cc
     test/mock_answer_integration_test.cc
-  LIBS iom_vlm PkgConfig::HTTPLIB ${OpenCV_LIBS}
+  LIBS iom_vlm PkgConfig::HTTPLIB JPEG::JPEG
   LABELS integration)
 if(TARGET vlm_integration_test)
   # The mock is defined later (tests/), which add_dependencies allows.

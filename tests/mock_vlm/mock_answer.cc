@@ -154,7 +154,9 @@ MockAnswer DecideRecall(const std::vector<std::string>& lines,
       continue;
     }
     const auto bytes = DecodeDataUrl(p.text);
-    auto thumb = bytes ? Thumbnail(*bytes) : std::nullopt;
+    const auto image = bytes ? DecodeImage(*bytes) : std::nullopt;
+    std::optional<std::vector<unsigned char>> thumb;
+    if (image) thumb = Thumbnail(*image);
     if (!thumb) {
       a.error = "undecodable image after '" + label + "'";
       return a;
