@@ -53,7 +53,7 @@ struct InstanceRecord {
   int64_t id = 0;
   std::optional<std::string> label;
   int64_t created_at = 0;
-  int64_t updated_at = 0;  // bumped by key, explicit-key and procedure writes
+  int64_t updated_at = 0;  // bumped by AddKeyView, AddExplicitKey, SetProcedure
 };
 
 struct InstanceQuery {

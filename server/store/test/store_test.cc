@@ -465,6 +465,28 @@ TEST_F(StoreTest, CheckpointTruncatesTheWal) {
       static_cast<int64_t>(std::filesystem::file_size(dir_.File("iom.db"))));
 }
 
+TEST(StoreLocking, WriteIsUnavailableWhileAnotherProcessHoldsTheLock) {
+  TempDir dir;
+  auto store = Store::Open({.path = dir.File("iom.db"), .busy_timeout_ms = 20});
+  ASSERT_OK(store.status());
+  // Another connection stands in for another process (iomctl, a second
+  // daemon) holding the write lock.
+  auto other = sqlite::Db::Open(dir.File("iom.db"), sqlite::DbOptions{});
+  ASSERT_OK(other.status());
+  ASSERT_OK((*other)->Begin(sqlite::TxnMode::kImmediate));
+  auto create = [](WriteTxn& txn) {
+    return txn.CreateInstance(std::nullopt).status();
+  };
+  Status busy = (*store)->Write(create);
+  EXPECT_EQ(busy.code(), StatusCode::kUnavailable) << busy.ToString();
+  EXPECT_TRUE(IsRetryable(busy.code()));
+  // Reads go on meanwhile, and writes resume once the lock is released.
+  EXPECT_OK((*store)->Read(
+      [](ReadTxn& txn) { return txn.ListInstances({}).status(); }));
+  (*other)->Rollback();
+  EXPECT_OK((*store)->Write(create));
+}
+
 TEST_F(StoreTest, OpenRejectsBadOptions) {
   EXPECT_EQ(Store::Open({}).status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(Store::Open({.path = dir_.File("x.db"), .clock = nullptr})
