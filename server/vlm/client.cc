@@ -186,26 +186,33 @@ StatusOr<Choice> VlmClient::Choose(const ChoiceRequest& request,
   return status;
 }
 
+Status VlmClient::MayAttempt(int attempt, const Status& last,
+                             SteadyTime deadline, int64_t* remaining_ms) {
+  *remaining_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      deadline - std::chrono::steady_clock::now())
+                      .count();
+  if (*remaining_ms <= 0) {
+    return attempt == 0 ? DeadlineExceeded("vlm: deadline passed")
+                        : DeadlineExceeded("vlm: deadline passed after: " +
+                                           last.message());
+  }
+  if (breaker_.Allow()) return Status::Ok();
+  CountFailure(FailureKind::kBreakerOpen);
+  if (attempt > 0) return last;  // the breaker opened during this call
+  if (breaker_.state() == BreakerState::kHalfOpen) {
+    return Unavailable("vlm: circuit half-open, its trial is in flight");
+  }
+  return Unavailable("vlm: circuit open for another " +
+                     std::to_string(breaker_.RemainingOpenMs()) + " ms");
+}
+
 StatusOr<Choice> VlmClient::RunAttempts(HttpRequest& http,
                                         const ChoiceRequest& request,
                                         SteadyTime deadline) {
   Status last;
   for (int attempt = 0; attempt <= config_.max_retries; ++attempt) {
-    const int64_t remaining =
-        std::chrono::duration_cast<std::chrono::milliseconds>(
-            deadline - std::chrono::steady_clock::now())
-            .count();
-    if (remaining <= 0) {
-      return attempt == 0 ? DeadlineExceeded("vlm: deadline passed")
-                          : DeadlineExceeded("vlm: deadline passed after: " +
-                                             last.message());
-    }
-    if (!breaker_.Allow()) {
-      CountFailure(FailureKind::kBreakerOpen);
-      if (attempt > 0) return last;
-      return Unavailable("vlm: circuit open for another " +
-                         std::to_string(breaker_.RemainingOpenMs()) + " ms");
-    }
+    int64_t remaining = 0;
+    IOM_RETURN_IF_ERROR(MayAttempt(attempt, last, deadline, &remaining));
     if (attempt > 0) retries_.fetch_add(1, std::memory_order_relaxed);
     Attempt a = RunAttempt(http, request, remaining);
     if (a.choice.has_value()) {
@@ -219,9 +226,9 @@ StatusOr<Choice> VlmClient::RunAttempts(HttpRequest& http,
     const int64_t delay = NextDelayMs(attempt, a);
     const auto wake =
         std::chrono::steady_clock::now() + std::chrono::milliseconds(delay);
-    if (wake >= deadline) {
-      return last.WithContext("no time left to retry");
-    }
+    // Sleeping into the deadline would only turn a known error into a
+    // timeout.
+    if (wake >= deadline) return last.WithContext("no time left to retry");
     sleep_(std::chrono::milliseconds(delay));
   }
   return last;

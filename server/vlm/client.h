@@ -80,6 +80,10 @@ class VlmClient {
 
   SteadyTime ToSteadyDeadline(int64_t deadline_ms) const;
   HttpRequest BaseRequest(HttpRequest::Method method, std::string path) const;
+  // OK if attempt number `attempt` may go out now (deadline left, breaker
+  // allows it); sets *remaining_ms.
+  Status MayAttempt(int attempt, const Status& last, SteadyTime deadline,
+                    int64_t* remaining_ms);
   Attempt RunAttempt(HttpRequest& http, const ChoiceRequest& request,
                      int64_t remaining_ms);
   StatusOr<Choice> RunAttempts(HttpRequest& http, const ChoiceRequest& request,

@@ -164,6 +164,24 @@ void AppendActions(const std::vector<std::vector<double>>& actions,
   }
 }
 
+// One labelled image part per sampled frame, in time order.
+Status AppendKeyframes(const std::vector<std::string>& frames,
+                       const std::vector<size_t>& keyframes,
+                       const PromptLimits& limits,
+                       std::vector<ContentPart>* parts) {
+  const std::string total = std::to_string(frames.size());
+  for (size_t j = 0; j < keyframes.size(); ++j) {
+    const std::string& frame = frames[keyframes[j]];
+    const std::string index = std::to_string(keyframes[j]);
+    IOM_ASSIGN_OR_RETURN(std::string mime,
+                         CheckImage(frame, limits, "frame " + index));
+    parts->push_back(ContentPart::Text("Keyframe " + std::to_string(j + 1) +
+                                       ": frame " + index + " of " + total));
+    parts->push_back(ContentPart::Image(frame, std::move(mime)));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 std::string_view DetectImageMime(std::string_view bytes) {
@@ -212,27 +230,18 @@ StatusOr<ChoiceRequest> BuildDistillationRequest(const DistillationInput& input,
   const std::vector<size_t> keyframes =
       SampleEvenly(input.frames.size(),
                    static_cast<size_t>(std::max(limits.max_keyframes, 0)));
-  const std::string total = std::to_string(input.frames.size());
   if (keyframes.empty()) {
     text += std::string(format::kKeyframes) + ": none\n";
   } else {
     text += std::string(format::kKeyframes) + " (" +
-            std::to_string(keyframes.size()) + " of " + total +
+            std::to_string(keyframes.size()) + " of " +
+            std::to_string(input.frames.size()) +
             " frames): follow as images, in time order.\n";
   }
   text += std::string(format::kDistillQuestion) + "\n";
   req.user_parts.push_back(ContentPart::Text(std::move(text)));
-
-  for (size_t j = 0; j < keyframes.size(); ++j) {
-    const std::string& frame = input.frames[keyframes[j]];
-    IOM_ASSIGN_OR_RETURN(
-        std::string mime,
-        CheckImage(frame, limits, "frame " + std::to_string(keyframes[j])));
-    req.user_parts.push_back(
-        ContentPart::Text("Keyframe " + std::to_string(j + 1) + ": frame " +
-                          std::to_string(keyframes[j]) + " of " + total));
-    req.user_parts.push_back(ContentPart::Image(frame, std::move(mime)));
-  }
+  IOM_RETURN_IF_ERROR(
+      AppendKeyframes(input.frames, keyframes, limits, &req.user_parts));
   req.user_parts.push_back(
       ContentPart::Text(std::string(format::kDistillAnswer)));
   return req;

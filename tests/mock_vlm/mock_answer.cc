@@ -215,6 +215,24 @@ bool Admits(const json& schema, const json& value) {
   return true;
 }
 
+MockAnswer DecideParts(const std::vector<Part>& parts, double match_threshold) {
+  if (parts.empty() || parts[0].is_image) {
+    MockAnswer a;
+    a.error = "no text prompt";
+    return a;
+  }
+  const std::vector<std::string> lines = Lines(parts[0].text);
+  if (!lines.empty() && lines[0] == format::kDistillMagic)
+    return DecideDistill(lines);
+  if (!lines.empty() && lines[0] == format::kRecallMagic) {
+    return DecideRecall(lines, parts, match_threshold);
+  }
+  MockAnswer a;
+  a.error =
+      "not an IOM prompt (first line must be IOM-DISTILL/1 or IOM-RECALL/1)";
+  return a;
+}
+
 }  // namespace
 
 int LongestSuffixCandidate(const std::vector<std::vector<std::string>>& cands,
@@ -234,22 +252,14 @@ int LongestSuffixCandidate(const std::vector<std::vector<std::string>>& cands,
 }
 
 MockAnswer Decide(const json& request, double match_threshold) {
-  const std::vector<Part> parts = UserParts(request);
-  if (parts.empty() || parts[0].is_image) {
+  try {
+    return DecideParts(UserParts(request), match_threshold);
+  } catch (const json::exception& e) {
+    // A field of an unexpected type (value() throws): the request's fault.
     MockAnswer a;
-    a.error = "no text prompt";
+    a.error = std::string("malformed request: ") + e.what();
     return a;
   }
-  const std::vector<std::string> lines = Lines(parts[0].text);
-  if (!lines.empty() && lines[0] == format::kDistillMagic)
-    return DecideDistill(lines);
-  if (!lines.empty() && lines[0] == format::kRecallMagic) {
-    return DecideRecall(lines, parts, match_threshold);
-  }
-  MockAnswer a;
-  a.error =
-      "not an IOM prompt (first line must be IOM-DISTILL/1 or IOM-RECALL/1)";
-  return a;
 }
 
 std::optional<int> WrongAnswer(const MockAnswer& answer) {

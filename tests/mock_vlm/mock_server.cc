@@ -155,29 +155,45 @@ void MockServer::HandleChat(const httplib::Request& req,
   } leave{this};
 
   const MockConfig cfg = Snapshot();
+  json body;
+  MockAnswer answer;
+  if (!Admit(req, res, cfg, &body, &answer)) return;
+  if (!SleepMs(cfg.latency_ms)) {
+    return SendError(res, 503, "mock: stopping", -1);
+  }
+  Respond(res, body, answer, cfg);
+}
+
+bool MockServer::Admit(const httplib::Request& req, httplib::Response& res,
+                       const MockConfig& cfg, json* body, MockAnswer* answer) {
   if (!Authorized(req, cfg)) {
     Count("unauthorized");
-    return SendError(res, 401, "mock: invalid or missing API key", -1);
+    SendError(res, 401, "mock: invalid or missing API key", -1);
+    return false;
   }
-  const json body = json::parse(req.body, nullptr, false);
-  if (!body.is_object()) {
+  *body = json::parse(req.body, nullptr, false);
+  if (!body->is_object()) {
     Count("bad_requests");
-    return SendError(res, 400, "mock: request body is not a JSON object", -1);
+    SendError(res, 400, "mock: request body is not a JSON object", -1);
+    return false;
   }
   {
     std::lock_guard<std::mutex> lock(mu_);
     last_request_ = req.body;
   }
-  const MockAnswer answer = Decide(body, cfg.match_threshold);
-  if (!answer.error.empty()) {
+  *answer = Decide(*body, cfg.match_threshold);
+  if (!answer->error.empty()) {
     Count("bad_requests");
-    return SendError(res, 400, "mock: " + answer.error, -1);
+    SendError(res, 400, "mock: " + answer->error, -1);
+    return false;
   }
-  Count(answer.kind == PromptKind::kDistill ? "distill_requests"
-                                            : "recall_requests");
-  if (!SleepMs(cfg.latency_ms))
-    return SendError(res, 503, "mock: stopping", -1);
+  Count(answer->kind == PromptKind::kDistill ? "distill_requests"
+                                             : "recall_requests");
+  return true;
+}
 
+void MockServer::Respond(httplib::Response& res, const json& body,
+                         const MockAnswer& answer, const MockConfig& cfg) {
   const Faults f = DrawFaults(cfg);
   if (f.error) {
     Count("injected_errors");
@@ -208,7 +224,10 @@ void MockServer::HandleChat(const httplib::Request& req,
 
 std::string MockServer::Envelope(const json& request, const MockConfig& cfg,
                                  const std::string& content) {
-  const std::string model = request.value("model", cfg.model);
+  const auto it = request.find("model");
+  const std::string model = it != request.end() && it->is_string()
+                                ? it->get<std::string>()
+                                : cfg.model;
   const int64_t n = [this] {
     std::lock_guard<std::mutex> lock(mu_);
     return ++counters_["completions"];

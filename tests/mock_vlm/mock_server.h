@@ -28,6 +28,7 @@
 #include <random>
 #include <string>
 
+#include "tests/mock_vlm/mock_answer.h"
 #include "tests/mock_vlm/mock_config.h"
 
 namespace iom::mock {
@@ -54,6 +55,13 @@ class MockServer {
 
   void AddRoutes();
   void HandleChat(const httplib::Request& req, httplib::Response& res);
+  // Authenticates, parses and reads the prompt; sends the error otherwise.
+  bool Admit(const httplib::Request& req, httplib::Response& res,
+             const MockConfig& config, nlohmann::json* body,
+             MockAnswer* answer);
+  // Sends the answer, or the fault the switches draw for this request.
+  void Respond(httplib::Response& res, const nlohmann::json& body,
+               const MockAnswer& answer, const MockConfig& config);
   void HandleModels(const httplib::Request& req, httplib::Response& res);
   void HandleConfig(const httplib::Request& req, httplib::Response& res);
   void HandleStats(httplib::Response& res);
