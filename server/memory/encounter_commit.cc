@@ -1,0 +1,146 @@
+// The write half of EncounterFlow: one transaction, then the in-memory
+// index and the job queue.
+#include <spdlog/spdlog.h>
+
+#include "server/memory/encounter_flow.h"
+#include "server/memory/instance_state.h"
+
+namespace iom::memory {
+
+using json = nlohmann::json;
+
+Status EncounterFlow::WriteInstanceAndKeys(store::WriteTxn& txn) {
+  if (!instance_id_) {
+    IOM_ASSIGN_OR_RETURN(instance_id_, txn.CreateInstance(req_.object_key));
+    created_instance_ = true;
+  }
+  if (req_.object_key) {
+    IOM_RETURN_IF_ERROR(
+        txn.AddExplicitKey("object_key", *req_.object_key, *instance_id_)
+            .WithContext("object_key"));
+  }
+  if (first_ && first_->qr_payload) {
+    IOM_RETURN_IF_ERROR(
+        txn.AddExplicitKey("qr", *first_->qr_payload, *instance_id_)
+            .WithContext("qr code"));
+  }
+  return Status::Ok();
+}
+
+Status EncounterFlow::WriteProcedure(store::WriteTxn& txn) {
+  if (distillation_ != store::DistillationState::kDone) return Status::Ok();
+  const Task& task = *task_;
+  DistilledProcedure d;
+  d.procedure = plan_.rule.procedure;
+  d.optimal = plan_.rule.optimal;
+  d.source = store::ProcedureSource::kRule;
+  d.reason = plan_.rule.reason;
+  const WorldState& start = plan_.rule.consistent.front();
+  d.state = EncodeInstanceState(
+      task, {start, task.StateAfter(start, req_.operations)});
+  IOM_ASSIGN_OR_RETURN(
+      decision_, ApplyDistilled(txn, task.name(), *instance_id_, ran_, d,
+                                s_.config_.ambiguity_threshold, encounter_id_));
+  return Status::Ok();
+}
+
+Status EncounterFlow::Commit() {
+  const bool add_view = first_ && s_.config_.add_key_views &&
+                        (!instance_id_ || s_.recognizer_->IsNovelView(
+                                              *instance_id_, first_->key));
+  std::vector<std::string> frames;
+  if (!req_.first_frame.empty()) frames.push_back(req_.first_frame);
+  frames.insert(frames.end(), req_.frames.begin(), req_.frames.end());
+  const std::optional<int64_t> resolved = instance_id_;
+  return s_.store_->Write([&](store::WriteTxn& txn) -> Status {
+    instance_id_ = resolved;  // the callback may run again after a rollback
+    created_instance_ = false;
+    decision_.reset();
+    key_view_id_.reset();
+    IOM_RETURN_IF_ERROR(WriteInstanceAndKeys(txn));
+    store::EncounterRecord record;
+    record.idempotency_key = req_.idempotency_key;
+    record.task = req_.task;
+    record.robot_id = req_.robot_id;
+    record.recall_id = req_.recall_id;
+    record.instance_id = instance_id_;
+    record.body = EncounterBodyJson(req_).dump();
+    record.distillation = distillation_;
+    if (distillation_ == store::DistillationState::kDone) {
+      record.procedure = plan_.rule.procedure;
+    }
+    record.detail = plan_.reason;
+    IOM_ASSIGN_OR_RETURN(encounter_id_, txn.InsertEncounter(record, frames));
+    if (add_view) {
+      IOM_ASSIGN_OR_RETURN(
+          key_view_id_,
+          txn.AddKeyView(*instance_id_, recog::EncodeKeyView(first_->key),
+                         first_->key_view_jpeg, encounter_id_));
+    }
+    IOM_RETURN_IF_ERROR(WriteProcedure(txn));
+    if (distillation_ == store::DistillationState::kPending) {
+      IOM_RETURN_IF_ERROR(
+          txn.EnqueueJob("distill", encounter_id_, s_.clock_->NowMs())
+              .status());
+    }
+    return Status::Ok();
+  });
+}
+
+void EncounterFlow::AfterCommit() {
+  MemoryStats& stats = s_.stats_;
+  ++stats.encounters;
+  if (created_instance_) ++stats.instances_created;
+  if (key_view_id_) {
+    Status added =
+        s_.recognizer_->AddView(*instance_id_, *key_view_id_, first_->key);
+    if (added.ok()) {
+      ++stats.key_views_added;
+    } else {
+      spdlog::error("memory: instance={} key_view={} index_add_failed=\"{}\"",
+                    *instance_id_, *key_view_id_, added.ToString());
+    }
+  }
+  switch (distillation_) {
+    case store::DistillationState::kDone:
+      ++stats.distill_done;
+      break;
+    case store::DistillationState::kPending:
+      ++stats.distill_pending;
+      if (s_.job_notifier_) s_.job_notifier_();
+      break;
+    default:
+      ++stats.distill_skipped;
+      break;
+  }
+  if (decision_ && decision_->self_correction) ++stats.self_corrections;
+  if (decision_ && decision_->marked_ambiguous) ++stats.ambiguous_marked;
+  spdlog::info(
+      "encounter: id={} task={} instance={} resolved_by={} created={} "
+      "distillation={} decision=\"{}\"",
+      encounter_id_, req_.task, *instance_id_, resolved_by_, created_instance_,
+      store::ToString(distillation_), decision_ ? decision_->reason : "");
+}
+
+json EncounterFlow::Reply() const {
+  json out = {{"encounter_id", encounter_id_},
+              {"instance_id", *instance_id_},
+              {"created_instance", created_instance_},
+              {"resolved_by", resolved_by_},
+              {"distillation", store::ToString(distillation_)},
+              {"procedure", distillation_ == store::DistillationState::kDone
+                                ? json(plan_.rule.procedure)
+                                : json(nullptr)},
+              {"detail", plan_.reason},
+              {"key_view_added", key_view_id_.has_value()},
+              {"self_correction", nullptr},
+              {"ambiguous", decision_ && decision_->flags.ambiguous}};
+  if (decision_ && decision_->previous) {
+    out["self_correction"] = {{"previous", *decision_->previous},
+                              {"replaced", decision_->self_correction},
+                              {"reason", decision_->reason}};
+  }
+  return out;
+}
+
+}  // namespace iom::memory

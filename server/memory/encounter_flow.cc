@@ -1,0 +1,186 @@
+#include "server/memory/encounter_flow.h"
+
+#include <spdlog/spdlog.h>
+
+#include "server/memory/instance_state.h"
+#include "server/memory/views.h"
+
+namespace iom::memory {
+
+using json = nlohmann::json;
+
+StatusOr<MemoryService::EncounterReply> EncounterFlow::Run() {
+  IOM_RETURN_IF_ERROR(Validate());
+  IOM_ASSIGN_OR_RETURN(auto replay, Replay());
+  if (replay) return *replay;
+  IOM_RETURN_IF_ERROR(PrepareFirstFrame());
+  IOM_RETURN_IF_ERROR(ResolveInstance());
+  Distil();
+  Status committed = Commit();
+  if (committed.code() == StatusCode::kConflict && req_.idempotency_key) {
+    // Lost a race with the same post: answer what the winner stored.
+    IOM_ASSIGN_OR_RETURN(replay, Replay());
+    if (replay) return *replay;
+  }
+  IOM_RETURN_IF_ERROR(committed);
+  AfterCommit();
+  return MemoryService::EncounterReply{Reply(), true};
+}
+
+Status EncounterFlow::Validate() {
+  IOM_ASSIGN_OR_RETURN(task_, s_.FindTask(req_.task));
+  Sequence ops;
+  for (const ExecutedOp& op : req_.operations) ops.push_back(op.op);
+  IOM_RETURN_IF_ERROR(task_->ValidateSequence(ops, "operations"));
+  if (req_.conditioned_on) {
+    IOM_RETURN_IF_ERROR(
+        task_->ValidateSequence(*req_.conditioned_on, "conditioned_on"));
+  }
+  // Every image is checked (magic bytes, header dimensions) before anything
+  // is stored: a bad frame rejects the whole encounter.
+  const recog::ImageLimits& limits = s_.recognizer_->config().limits;
+  for (size_t i = 0; i < req_.frames.size(); ++i) {
+    Status gate = recog::InspectImage(req_.frames[i], limits).status();
+    if (!gate.ok())
+      return gate.WithContext("frames[" + std::to_string(i) + "]");
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::optional<MemoryService::EncounterReply>> EncounterFlow::Replay() {
+  if (!req_.idempotency_key)
+    return std::optional<MemoryService::EncounterReply>();
+  std::optional<store::EncounterRecord> existing;
+  IOM_RETURN_IF_ERROR(s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(
+        existing, txn.FindEncounterByIdempotencyKey(*req_.idempotency_key));
+    return Status::Ok();
+  }));
+  if (!existing) return std::optional<MemoryService::EncounterReply>();
+  if (existing->task != req_.task) {
+    return Conflict("idempotency_key: already used by encounter " +
+                    std::to_string(existing->id) + " for another task");
+  }
+  ++s_.stats_.encounters_replayed;
+  json body = {
+      {"encounter_id", existing->id},
+      {"instance_id",
+       existing->instance_id ? json(*existing->instance_id) : json(nullptr)},
+      {"distillation", store::ToString(existing->distillation)},
+      {"procedure",
+       existing->procedure ? json(*existing->procedure) : json(nullptr)},
+      {"detail", existing->detail},
+      {"replayed", true}};
+  return std::optional<MemoryService::EncounterReply>(
+      MemoryService::EncounterReply{body, false});
+}
+
+Status EncounterFlow::PrepareFirstFrame() {
+  if (req_.first_frame.empty()) return Status::Ok();
+  StatusOr<recog::PreparedImage> prepared =
+      s_.recognizer_->Prepare(req_.first_frame);
+  if (!prepared.ok()) return prepared.status().WithContext("first_frame");
+  first_ = std::move(prepared).value();
+  return Status::Ok();
+}
+
+Status EncounterFlow::ResolveByExplicitKeys() {
+  std::vector<std::pair<std::string, std::string>> keys;
+  if (req_.object_key) keys.emplace_back("object_key", *req_.object_key);
+  if (first_ && first_->qr_payload)
+    keys.emplace_back("qr", *first_->qr_payload);
+  return s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+    for (const auto& [kind, value] : keys) {
+      if (instance_id_) break;
+      IOM_ASSIGN_OR_RETURN(instance_id_,
+                           txn.FindInstanceByExplicitKey(kind, value));
+      if (instance_id_) resolved_by_ = kind;
+    }
+    return Status::Ok();
+  });
+}
+
+Status EncounterFlow::ResolveInstance() {
+  IOM_RETURN_IF_ERROR(s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+    if (req_.instance_id) {
+      StatusOr<store::InstanceRecord> inst = txn.GetInstance(*req_.instance_id);
+      if (!inst.ok()) {
+        return Unprocessable("instance_id: no instance " +
+                             std::to_string(*req_.instance_id));
+      }
+      instance_id_ = inst->id;
+      resolved_by_ = "instance_id";
+    }
+    if (req_.recall_id) {
+      StatusOr<store::RecallRecord> recall = txn.GetRecall(*req_.recall_id);
+      if (!recall.ok()) {
+        return Unprocessable("recall_id: no recall " +
+                             std::to_string(*req_.recall_id));
+      }
+      if (recall->task != req_.task) {
+        return Unprocessable("recall_id: recall was for task " + recall->task);
+      }
+      if (!instance_id_ && recall->hit && recall->instance_id &&
+          txn.GetInstance(*recall->instance_id).ok()) {
+        instance_id_ = recall->instance_id;
+        resolved_by_ = "recall";
+      }
+      const bool followed =
+          !req_.conditioned_on || *req_.conditioned_on == recall->procedure;
+      if (recall->kind == store::RecallKind::kRecalled && followed &&
+          recall->instance_id == instance_id_) {
+        ran_ = recall->procedure;
+      }
+    }
+    return Status::Ok();
+  }));
+  if (!instance_id_) IOM_RETURN_IF_ERROR(ResolveByExplicitKeys());
+  if (!instance_id_ && first_ && !first_->qr_payload && !req_.object_key) {
+    const recog::Recognition r = s_.recognizer_->Recognize(first_->key);
+    if (r.hit) {
+      instance_id_ = r.instance_id;
+      resolved_by_ = "appearance";
+    }
+  }
+  if (!instance_id_) return Status::Ok();
+  return s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(current_, txn.GetProcedure(*instance_id_, req_.task));
+    if (!ran_ && current_ && req_.conditioned_on &&
+        *req_.conditioned_on == current_->procedure) {
+      ran_ = current_->procedure;
+    }
+    return Status::Ok();
+  });
+}
+
+void EncounterFlow::Distil() {
+  const Task& task = *task_;
+  std::optional<WorldState> expected;
+  if (current_ && task.any_variable_persists()) {
+    expected = ExpectedStart(task, DecodeInstanceState(task, current_->state));
+  }
+  const bool vlm = s_.vlm_distiller_ != nullptr;
+  if (expected) {
+    plan_ = distill::Plan(task, req_.operations, {*expected},
+                          s_.config_.vlm_distill, vlm);
+  }
+  // Without an expectation, or when the outcomes contradict it (someone
+  // re-locked the cabinet), every hidden state is possible.
+  if (!expected || (plan_.rule_ran && plan_.rule.consistent.empty())) {
+    plan_ = distill::Plan(task, req_.operations, task.hidden_states(),
+                          s_.config_.vlm_distill, vlm);
+  }
+  switch (plan_.action) {
+    case distill::DistillPlan::Action::kDone:
+      distillation_ = store::DistillationState::kDone;
+      break;
+    case distill::DistillPlan::Action::kQueueVlm:
+      distillation_ = store::DistillationState::kPending;
+      break;
+    case distill::DistillPlan::Action::kSkip:
+      distillation_ = store::DistillationState::kSkipped;
+      break;
+  }
+}
+
+}  // namespace iom::memory

@@ -1,0 +1,134 @@
+#include "server/memory/memory_service.h"
+
+#include <spdlog/spdlog.h>
+
+#include "server/memory/encounter_flow.h"
+#include "server/memory/views.h"
+#include "server/vlm/client.h"
+
+namespace iom::memory {
+
+using json = nlohmann::json;
+
+StatusOr<RecallVerifier> ParseRecallVerifier(std::string_view name) {
+  if (name == "none") return RecallVerifier::kNone;
+  if (name == "vlm") return RecallVerifier::kVlm;
+  return InvalidArgument("recall_verifier: expected none or vlm");
+}
+
+MemoryService::MemoryService(store::Store* store, recog::Recognizer* recognizer,
+                             TaskCatalog* catalog, const Clock* clock,
+                             MemoryConfig config, vlm::VlmClient* vlm)
+    : store_(store),
+      recognizer_(recognizer),
+      catalog_(catalog),
+      clock_(clock),
+      config_(config),
+      vlm_(vlm) {
+  if (vlm_) vlm_distiller_ = std::make_unique<distill::VlmDistiller>(vlm_);
+}
+
+MemoryService::~MemoryService() = default;
+
+Status MemoryService::Load() {
+  size_t tasks = 0, views = 0, stale = 0;
+  IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(std::vector<store::TaskRecord> records,
+                         txn.ListTasks());
+    for (const store::TaskRecord& r : records) {
+      StatusOr<Task> task = Task::FromJsonText(r.json);
+      if (!task.ok()) {
+        spdlog::error("memory: stored task={} invalid=\"{}\"", r.name,
+                      task.status().ToString());
+        continue;
+      }
+      catalog_->Put(std::move(task).value(), TaskCatalog::Origin::kRegistered);
+      ++tasks;
+    }
+    return txn.ForEachKeyView(
+        [&](int64_t instance, int64_t view, std::string_view blob) -> Status {
+          StatusOr<recog::KeyView> key = recog::DecodeKeyView(blob);
+          Status added = key.ok() ? recognizer_->AddView(instance, view, *key)
+                                  : key.status();
+          // A key from another key format stays in the store (its JPEG can be
+          // re-keyed) but cannot be searched.
+          added.ok() ? ++views : ++stale;
+          return Status::Ok();
+        });
+  }));
+  spdlog::info(
+      "memory: loaded registered_tasks={} key_views={} stale_keys={} "
+      "instances={}",
+      tasks, views, stale, recognizer_->instance_count());
+  return Status::Ok();
+}
+
+StatusOr<std::shared_ptr<const Task>> MemoryService::FindTask(
+    const std::string& name) const {
+  std::shared_ptr<const Task> task = catalog_->Find(name);
+  if (!task) return Unprocessable("task: unknown task '" + name + "'");
+  return task;
+}
+
+StatusOr<MemoryService::EncounterReply> MemoryService::PostEncounter(
+    const EncounterRequest& request) {
+  return EncounterFlow(*this, request).Run();
+}
+
+StatusOr<json> MemoryService::GetEncounter(int64_t id) {
+  json out;
+  IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(store::EncounterRecord record, txn.GetEncounter(id));
+    IOM_ASSIGN_OR_RETURN(std::optional<store::JobRecord> job,
+                         txn.FindJobForEncounter(id));
+    out = EncounterJson(record, job);
+    return Status::Ok();
+  }));
+  return out;
+}
+
+json MemoryService::ListTasks() const {
+  json data = json::array();
+  for (const TaskCatalog::Entry& e : catalog_->List()) {
+    data.push_back({{"name", e.task->name()},
+                    {"instruction", e.task->instruction()},
+                    {"origin", OriginName(e.origin)},
+                    {"procedures", e.task->procedures()},
+                    {"probes", e.task->probes()},
+                    {"hidden_states", e.task->hidden_states().size()}});
+  }
+  return {{"data", data}};
+}
+
+StatusOr<json> MemoryService::GetTask(const std::string& name) const {
+  std::shared_ptr<const Task> task = catalog_->Find(name);
+  if (!task) return NotFound("no task '" + name + "'");
+  json out = task->ToJson();
+  json states = json::array();
+  for (const WorldState& s : task->hidden_states()) {
+    states.push_back(
+        {{"state", task->DescribeState(s)}, {"optimal", task->optimal_for(s)}});
+  }
+  out["hidden_states"] = states;
+  return out;
+}
+
+StatusOr<json> MemoryService::PutTask(const std::string& name,
+                                      const json& body) {
+  if (body.is_object() && body.contains("name") && body["name"] != name) {
+    return Unprocessable("name: body names '" +
+                         body["name"].get<std::string>() +
+                         "' but the path names '" + name + "'");
+  }
+  json named = body;
+  if (named.is_object() && !named.contains("name")) named["name"] = name;
+  IOM_ASSIGN_OR_RETURN(Task task, Task::FromJson(named));
+  const std::string canonical = task.ToJson().dump();
+  IOM_RETURN_IF_ERROR(store_->Write(
+      [&](store::WriteTxn& txn) { return txn.UpsertTask(name, canonical); }));
+  catalog_->Put(std::move(task), TaskCatalog::Origin::kRegistered);
+  spdlog::info("memory: task={} registered", name);
+  return GetTask(name);
+}
+
+}  // namespace iom::memory

@@ -1,0 +1,146 @@
+// MemoryService: the instance-keyed procedure memory ℳ behind iomd's REST
+// API (DESIGN.md §5). It owns the flows, not the parts:
+//   Recall        image → key → shortlist → verify → hit (K̂) or miss (probe)
+//   PostEncounter store durably, resolve the instance, distil, self-correct
+// and the inspection and administration queries. HTTP is not its business:
+// it takes parsed requests and returns JSON bodies or a Status.
+//
+// Ownership: borrows the store, recognizer, catalog, clock and (optional)
+// VLM client; all must outlive the service.
+// Thread-safety: every method may be called concurrently.
+#ifndef IOM_SERVER_MEMORY_MEMORY_SERVICE_H_
+#define IOM_SERVER_MEMORY_MEMORY_SERVICE_H_
+
+#include <atomic>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "proto/api.h"
+#include "proto/clock.h"
+#include "proto/status.h"
+#include "server/distill/distiller.h"
+#include "server/jobs/job_runner.h"
+#include "server/memory/task_catalog.h"
+#include "server/recog/recognizer.h"
+#include "server/store/store.h"
+
+namespace iom::vlm {
+class VlmClient;
+}
+
+namespace iom::memory {
+
+enum class RecallVerifier { kNone, kVlm };
+StatusOr<RecallVerifier> ParseRecallVerifier(std::string_view name);
+
+struct MemoryConfig {
+  RequestLimits request_limits;
+  // Add an encounter's first frame as another key view of its instance when
+  // it carries new information (recognition improves with use).
+  bool add_key_views = true;
+  // Contradictions of one stored procedure before its key is reported
+  // ambiguous (perceptual aliasing) instead of being flipped again.
+  int ambiguity_threshold = 2;
+  distill::VlmMode vlm_distill = distill::VlmMode::kFallback;
+  RecallVerifier recall_verifier = RecallVerifier::kNone;
+  int64_t recall_vlm_deadline_ms = 1500;
+  int64_t distill_vlm_deadline_ms = 60'000;
+  // Recall with the VLM verifier: fused = (1-w)*appearance + w*[VLM chose].
+  double vlm_recall_weight = 0.5;
+  double accept_threshold = 0.5;  // for the fused score
+};
+
+// Counters for /metrics; monotonic.
+struct MemoryStats {
+  std::atomic<int64_t> recall_hits{0};
+  std::atomic<int64_t> recall_misses{0};
+  std::atomic<int64_t> recall_explicit_key{0};
+  std::atomic<int64_t> recall_vlm_fallbacks{0};
+  std::atomic<int64_t> encounters{0};
+  std::atomic<int64_t> encounters_replayed{0};
+  std::atomic<int64_t> instances_created{0};
+  std::atomic<int64_t> key_views_added{0};
+  std::atomic<int64_t> distill_done{0};
+  std::atomic<int64_t> distill_pending{0};
+  std::atomic<int64_t> distill_skipped{0};
+  std::atomic<int64_t> distill_failed{0};
+  std::atomic<int64_t> self_corrections{0};
+  std::atomic<int64_t> ambiguous_marked{0};
+  std::atomic<int64_t> vlm_rule_disagreements{0};
+};
+
+class MemoryService {
+ public:
+  MemoryService(store::Store* store, recog::Recognizer* recognizer,
+                TaskCatalog* catalog, const Clock* clock, MemoryConfig config,
+                vlm::VlmClient* vlm);
+  ~MemoryService();
+
+  // At start: registered tasks from the store into the catalog, every stored
+  // key view into the recognizer.
+  Status Load();
+
+  StatusOr<nlohmann::json> Recall(const RecallRequest& request);
+
+  struct EncounterReply {
+    nlohmann::json body;
+    bool created = true;  // false: an idempotent replay of an earlier post
+  };
+  StatusOr<EncounterReply> PostEncounter(const EncounterRequest& request);
+  StatusOr<nlohmann::json> GetEncounter(int64_t id);
+
+  StatusOr<nlohmann::json> ListInstances(
+      const std::optional<std::string>& task, int limit,
+      const std::optional<std::string>& cursor);
+  StatusOr<nlohmann::json> GetInstance(int64_t id);
+  StatusOr<std::string> GetInstanceImage(int64_t id);
+  StatusOr<nlohmann::json> GetHistory(int64_t id,
+                                      const std::optional<std::string>& task);
+  StatusOr<nlohmann::json> OverrideProcedure(int64_t id,
+                                             const std::string& task,
+                                             const Sequence& procedure);
+  Status DeleteInstance(int64_t id);
+
+  nlohmann::json ListTasks() const;
+  StatusOr<nlohmann::json> GetTask(const std::string& name) const;
+  // Validates and registers a task; `name` must match the body's name.
+  StatusOr<nlohmann::json> PutTask(const std::string& name,
+                                   const nlohmann::json& body);
+
+  // The handler for "distill" jobs (the VLM distiller); nullptr without VLM.
+  std::unique_ptr<jobs::JobHandler> MakeDistillJobHandler();
+  // Called after an encounter queued a job.
+  void SetJobNotifier(std::function<void()> notify) {
+    job_notifier_ = std::move(notify);
+  }
+
+  const MemoryStats& stats() const { return stats_; }
+  bool vlm_available() const { return vlm_ != nullptr; }
+
+ private:
+  friend class EncounterFlow;
+  friend class DistillJobHandler;
+  struct RecallKey;
+
+  StatusOr<std::shared_ptr<const Task>> FindTask(const std::string& name) const;
+  StatusOr<RecallKey> IdentifyForRecall(const RecallRequest& request,
+                                        const Task& task);
+  void VerifyWithVlm(const RecallRequest& request, const Task& task,
+                     RecallKey& key);
+
+  store::Store* store_;
+  recog::Recognizer* recognizer_;
+  TaskCatalog* catalog_;
+  const Clock* clock_;
+  MemoryConfig config_;
+  vlm::VlmClient* vlm_;
+  std::unique_ptr<distill::VlmDistiller> vlm_distiller_;
+  std::function<void()> job_notifier_;
+  MemoryStats stats_;
+};
+
+}  // namespace iom::memory
+
+#endif  // IOM_SERVER_MEMORY_MEMORY_SERVICE_H_

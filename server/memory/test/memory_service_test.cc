@@ -1,0 +1,294 @@
+// The memory flows on a real SQLite file and the real recognizer.
+#include "server/memory/memory_service.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "proto/catalog.h"
+
+namespace iom::memory {
+namespace {
+
+using json = nlohmann::json;
+
+// A textured scene unique to `seed`, seen with a small shift and exposure
+// change per `view`.
+std::string SceneJpeg(int seed, int view) {
+  std::mt19937 rng(seed);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(200, 200, 200));
+  for (int i = 0; i < 60; ++i) {
+    cv::Point p(rng() % 640, rng() % 480);
+    cv::Scalar c(rng() % 256, rng() % 256, rng() % 256);
+    if (i % 3 == 0) {
+      cv::circle(img, p, 10 + rng() % 40, c, -1);
+    } else if (i % 3 == 1) {
+      cv::rectangle(img, p, p + cv::Point(20 + rng() % 60, 20 + rng() % 60), c,
+                    -1);
+    } else {
+      cv::putText(img, std::to_string(rng() % 1000), p,
+                  cv::FONT_HERSHEY_SIMPLEX, 1.5, c, 3);
+    }
+  }
+  cv::Mat warped;
+  const cv::Mat shift =
+      (cv::Mat_<double>(2, 3) << 1, 0, view * 6, 0, 1, view * 4);
+  cv::warpAffine(img, warped, shift, img.size(), cv::INTER_LINEAR,
+                 cv::BORDER_REPLICATE);
+  warped.convertTo(warped, -1, 1.0 + 0.05 * view, 5.0 * view);
+  std::vector<uchar> buf;
+  cv::imencode(".jpg", warped, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return std::string(buf.begin(), buf.end());
+}
+
+std::vector<ExecutedOp> Log(
+    std::initializer_list<std::pair<const char*, Outcome>> steps) {
+  std::vector<ExecutedOp> out;
+  for (const auto& [op, outcome] : steps) out.push_back({op, outcome});
+  return out;
+}
+
+const Outcome S = Outcome::kSucceeded;
+const Outcome F = Outcome::kFailed;
+
+class MemoryServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("iom_memory_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    store_ = *store::Store::Open({.path = (dir_ / "iom.db").string()});
+    for (Task& t : *BuiltinTasks()) {
+      catalog_.Put(std::move(t), TaskCatalog::Origin::kBuiltin);
+    }
+    Reopen();
+  }
+  void TearDown() override {
+    service_.reset();
+    recognizer_.reset();
+    store_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  // A fresh recognizer and service over the same store, as after a restart.
+  void Reopen() {
+    service_.reset();
+    recognizer_ = *recog::Recognizer::Create({});
+    service_ = std::make_unique<MemoryService>(store_.get(), recognizer_.get(),
+                                               &catalog_, &SystemClock::Get(),
+                                               MemoryConfig{}, nullptr);
+    ASSERT_TRUE(service_->Load().ok());
+  }
+  json Recall(const std::string& task, const std::string& key) {
+    RecallRequest r{task, "", "test-robot", key};
+    StatusOr<json> out = service_->Recall(r);
+    EXPECT_TRUE(out.ok()) << out.status().ToString();
+    return out.ok() ? *out : json();
+  }
+  json RecallImage(const std::string& task, const std::string& jpeg) {
+    StatusOr<json> out = service_->Recall({task, jpeg, "test-robot", {}});
+    EXPECT_TRUE(out.ok()) << out.status().ToString();
+    return out.ok() ? *out : json();
+  }
+  StatusOr<MemoryService::EncounterReply> Post(EncounterRequest r) {
+    return service_->PostEncounter(r);
+  }
+  EncounterRequest Encounter(const std::string& task, const std::string& key,
+                             std::vector<ExecutedOp> ops) {
+    EncounterRequest r;
+    r.task = task;
+    r.object_key = key;
+    r.operations = std::move(ops);
+    r.success = true;
+    return r;
+  }
+
+  std::filesystem::path dir_;
+  std::unique_ptr<store::Store> store_;
+  TaskCatalog catalog_;
+  std::unique_ptr<recog::Recognizer> recognizer_;
+  std::unique_ptr<MemoryService> service_;
+};
+
+TEST_F(MemoryServiceTest, TryOnceThenOptimal) {
+  json first = Recall("microwave", "mw-1");
+  EXPECT_FALSE(first["hit"]);
+  EXPECT_EQ(first["kind"], "probe");
+  EXPECT_EQ(first["procedure"], json({"open-door"}));
+
+  auto posted = Post(Encounter(
+      "microwave", "mw-1",
+      Log({{"open-door", F}, {"release-latch", S}, {"open-door", S}})));
+  ASSERT_TRUE(posted.ok()) << posted.status().ToString();
+  EXPECT_TRUE(posted->created);
+  EXPECT_EQ(posted->body["distillation"], "done");
+  EXPECT_EQ(posted->body["procedure"], json({"release-latch", "open-door"}));
+  EXPECT_TRUE(posted->body["created_instance"]);
+
+  json again = Recall("microwave", "mw-1");
+  EXPECT_TRUE(again["hit"]);
+  EXPECT_EQ(again["kind"], "recalled");
+  EXPECT_EQ(again["instance_id"], posted->body["instance_id"]);
+  EXPECT_EQ(again["procedure"], json({"release-latch", "open-door"}));
+}
+
+TEST_F(MemoryServiceTest, ContradictionSelfCorrectsThenMarksAmbiguous) {
+  ASSERT_TRUE(Post(Encounter("door", "d",
+                             Log({{"turn-clockwise", S}, {"open-door", S}})))
+                  .ok());
+  json r1 = Recall("door", "d");
+  ASSERT_EQ(r1["procedure"], json({"turn-clockwise", "open-door"}));
+  EncounterRequest e1 = Encounter("door", "d",
+                                  Log({{"turn-clockwise", F},
+                                       {"turn-clockwise", F},
+                                       {"turn-counterclockwise", S},
+                                       {"open-door", S}}));
+  e1.recall_id = r1["recall_id"].get<int64_t>();
+  auto c1 = Post(e1);
+  ASSERT_TRUE(c1.ok()) << c1.status().ToString();
+  EXPECT_TRUE(c1->body["self_correction"]["replaced"]);
+  json r2 = Recall("door", "d");
+  EXPECT_EQ(r2["procedure"], json({"turn-counterclockwise", "open-door"}));
+
+  EncounterRequest e2 = Encounter("door", "d",
+                                  Log({{"turn-counterclockwise", F},
+                                       {"turn-counterclockwise", F},
+                                       {"turn-clockwise", S},
+                                       {"open-door", S}}));
+  e2.recall_id = r2["recall_id"].get<int64_t>();
+  auto c2 = Post(e2);
+  ASSERT_TRUE(c2.ok());
+  EXPECT_FALSE(c2->body["self_correction"]["replaced"]);
+  EXPECT_TRUE(c2->body["ambiguous"]);
+  // Reported, not flipped back.
+  json r3 = Recall("door", "d");
+  EXPECT_EQ(r3["procedure"], json({"turn-counterclockwise", "open-door"}));
+  EXPECT_TRUE(r3["ambiguous"]);
+
+  const int64_t id = c2->body["instance_id"];
+  json inst = *service_->GetInstance(id);
+  EXPECT_TRUE(inst["ambiguous"]);
+  EXPECT_EQ(inst["procedures"]["door"]["contradictions"], 2);
+  json history = *service_->GetHistory(id, std::nullopt);
+  ASSERT_EQ(history["data"].size(), 2u);
+  EXPECT_EQ(history["data"][1]["previous"],
+            json({"turn-clockwise", "open-door"}));
+  EXPECT_NE(
+      history["data"][1]["reason"].get<std::string>().find("self-correction"),
+      std::string::npos);
+
+  // An operator's override settles it.
+  ASSERT_TRUE(
+      service_->OverrideProcedure(id, "door", {"turn-clockwise", "open-door"})
+          .ok());
+  EXPECT_FALSE((*service_->GetInstance(id))["ambiguous"]);
+}
+
+TEST_F(MemoryServiceTest, BadInputIsRejectedAndChangesNothing) {
+  auto unknown_task = Post(Encounter("toaster", "x", {}));
+  EXPECT_EQ(unknown_task.status().code(), StatusCode::kUnprocessable);
+  auto unknown_op = Post(Encounter("microwave", "x", Log({{"kick-door", F}})));
+  EXPECT_EQ(unknown_op.status().code(), StatusCode::kUnprocessable);
+  EXPECT_NE(unknown_op.status().message().find("operations[0]"),
+            std::string::npos);
+  EncounterRequest bad_recall = Encounter("microwave", "x", {});
+  bad_recall.recall_id = 999;
+  EXPECT_EQ(Post(bad_recall).status().code(), StatusCode::kUnprocessable);
+  EncounterRequest bad_frame = Encounter("microwave", "x", {});
+  bad_frame.frames = {"GIF89a not an image we take"};
+  EXPECT_EQ(Post(bad_frame).status().code(), StatusCode::kUnsupportedMedia);
+  StatusOr<json> list = service_->ListInstances(std::nullopt, 10, std::nullopt);
+  ASSERT_TRUE(list.ok());
+  EXPECT_TRUE((*list)["data"].empty());
+}
+
+TEST_F(MemoryServiceTest, IdempotentReplayDoesNotDuplicate) {
+  EncounterRequest e = Encounter("microwave", "k", Log({{"open-door", S}}));
+  e.idempotency_key = "robot-1:42";
+  auto a = Post(e);
+  auto b = Post(e);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_TRUE(a->created);
+  EXPECT_FALSE(b->created);
+  EXPECT_EQ(a->body["encounter_id"], b->body["encounter_id"]);
+  json inst = *service_->GetInstance(a->body["instance_id"]);
+  EXPECT_EQ(inst["encounters"], 1);
+}
+
+TEST_F(MemoryServiceTest, PersistingLockIsRememberedUnlocked) {
+  // A locked safe (handle does not move), unlocked, one turn, opened.
+  auto posted = Post(Encounter("safe", "safe-1",
+                               Log({{"turn-handle", F},
+                                    {"enter-code", S},
+                                    {"turn-handle", S},
+                                    {"pull-door", S}})));
+  ASSERT_TRUE(posted.ok()) << posted.status().ToString();
+  EXPECT_EQ(posted->body["procedure"],
+            json({"enter-code", "turn-handle", "pull-door"}));
+  // The lock persists as left: the next visit needs no code.
+  json next = Recall("safe", "safe-1");
+  EXPECT_EQ(next["procedure"], json({"turn-handle", "pull-door"}));
+}
+
+TEST_F(MemoryServiceTest, UnrevealingEncounterWithoutVlmIsSkipped) {
+  auto posted = Post(Encounter("microwave", "m",
+                               Log({{"release-latch", S}, {"open-door", S}})));
+  ASSERT_TRUE(posted.ok());
+  EXPECT_EQ(posted->body["distillation"], "skipped");
+  EXPECT_TRUE(posted->body["procedure"].is_null());
+  json r = Recall("microwave", "m");
+  EXPECT_TRUE(r["hit"]);
+  EXPECT_EQ(r["kind"], "probe");  // known instance, procedure still unknown
+}
+
+TEST_F(MemoryServiceTest, AppearanceRecallSurvivesRestartAndForgetsOnDelete) {
+  EncounterRequest e;
+  e.task = "cabinet";
+  e.first_frame = SceneJpeg(1, 0);
+  e.operations = Log({{"pull-drawer", S}});
+  e.success = true;
+  auto posted = Post(e);
+  ASSERT_TRUE(posted.ok()) << posted.status().ToString();
+  EXPECT_TRUE(posted->body["key_view_added"]);
+  const int64_t id = posted->body["instance_id"];
+
+  json same = RecallImage("cabinet", SceneJpeg(1, 1));
+  EXPECT_TRUE(same["hit"]) << same.dump();
+  EXPECT_EQ(same["instance_id"], id);
+  EXPECT_EQ(same["procedure"], json({"pull-drawer"}));
+  EXPECT_EQ(same["key_source"], "appearance");
+  json other = RecallImage("cabinet", SceneJpeg(2, 0));
+  EXPECT_FALSE(other["hit"]) << other.dump();
+  EXPECT_EQ(other["procedure"], json({"pull-drawer"}));  // the probe
+
+  Reopen();  // the index is rebuilt from the store
+  EXPECT_EQ(RecallImage("cabinet", SceneJpeg(1, 2))["instance_id"], id);
+
+  ASSERT_FALSE(service_->GetInstanceImage(id)->empty());
+  ASSERT_TRUE(service_->DeleteInstance(id).ok());
+  EXPECT_FALSE(RecallImage("cabinet", SceneJpeg(1, 1))["hit"]);
+  EXPECT_EQ(service_->GetInstance(id).status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(MemoryServiceTest, TasksRegisterAndValidate) {
+  json task = (*service_->GetTask("microwave"));
+  task.erase("hidden_states");
+  task["name"] = "oven";
+  task["instruction"] = "open the oven";
+  EXPECT_EQ(service_->PutTask("stove", task).status().code(),
+            StatusCode::kUnprocessable);
+  ASSERT_TRUE(service_->PutTask("oven", task).ok());
+  EXPECT_TRUE(Recall("oven", "o")["procedure"].is_array());
+  task["operations"].erase("release-latch");
+  EXPECT_FALSE(service_->PutTask("oven", task).ok());
+  // The catalog entry survives a restart (stored).
+  Reopen();
+  EXPECT_TRUE(service_->GetTask("oven").ok());
+}
+
+}  // namespace
+}  // namespace iom::memory
