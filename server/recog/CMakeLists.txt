@@ -15,6 +15,13 @@ target_link_libraries(iom_recog
   PUBLIC iom_proto
   PRIVATE ${OpenCV_LIBS} Eigen3::Eigen Threads::Threads)
 target_include_directories(iom_recog PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Debian builds cv::QRCodeDetector without its decoder (quirc): it finds
+# codes but cannot read them. The contrib WeChat decoder (no model files
+# needed) reads them; it ships with libopencv-dev.
+if(TARGET opencv_wechat_qrcode)
+  target_link_libraries(iom_recog PRIVATE opencv_wechat_qrcode)
+  target_compile_definitions(iom_recog PRIVATE IOM_HAVE_WECHAT_QRCODE=1)
+endif()
 target_include_directories(iom_recog SYSTEM PRIVATE /usr/include/hnswlib)
 
 iom_test(recog_test

@@ -10,34 +10,26 @@
 namespace iom::recog {
 namespace {
 
-// Colour descriptor layout: 16 hue × 4 saturation bins for chromatic pixels
-// (hue soft-assigned, it is circular and the boundaries would otherwise
-// flip under small lighting changes), then 8 brightness bins for
-// achromatic pixels. Very dark pixels carry no reliable hue and are mostly
-// background or shadow; they are left out.
-constexpr int kHueBins = 16, kSatBins = 4, kGreyBins = 8;
-constexpr int kDarkV = 24, kGreyS = 40;
+// Colour descriptor layout: a joint hue × saturation × value histogram of
+// every pixel, 12 × 3 × 3 bins, hue soft-assigned to its two nearest bins
+// (hue is circular, and hard boundaries flip under small lighting changes).
+// Measured against a chroma-only layout that left out dark and grey pixels
+// (docs/recognition.md): keeping value bins was better both in clutter and
+// under lighting changes.
+constexpr int kHueBins = 12, kSatBins = 3, kValBins = 3;
 // Colour does not need full resolution.
 constexpr int kGlobalMaxSide = 256;
 
 void AddPixel(const cv::Vec3b& hsv, float* hist) {
-  const int h = hsv[0], s = hsv[1], v = hsv[2];
-  if (v < kDarkV) return;
-  if (s < kGreyS) {
-    hist[kHueBins * kSatBins +
-         std::min(kGreyBins - 1, (v - kDarkV) * kGreyBins / (256 - kDarkV))] +=
-        1.0f;
-    return;
-  }
-  const int sb =
-      std::min(kSatBins - 1, (s - kGreyS) * kSatBins / (256 - kGreyS));
-  const float hf = h * (kHueBins / 180.0f) - 0.5f;
+  const int sb = hsv[1] * kSatBins / 256, vb = hsv[2] * kValBins / 256;
+  const float hf = hsv[0] * (kHueBins / 180.0f) - 0.5f;
   const float fl = std::floor(hf);
   const float w1 = hf - fl;
   const int h0 = (static_cast<int>(fl) + kHueBins) % kHueBins;
   const int h1 = (h0 + 1) % kHueBins;
-  hist[h0 * kSatBins + sb] += 1.0f - w1;
-  hist[h1 * kSatBins + sb] += w1;
+  const int sv = sb * kValBins + vb;
+  hist[h0 * kSatBins * kValBins + sv] += 1.0f - w1;
+  hist[h1 * kSatBins * kValBins + sv] += w1;
 }
 
 // Hellinger mapping (square root) then unit length: the dot product of two
@@ -58,12 +50,13 @@ cv::Ptr<cv::Feature2D> MakeDetector(const KeyConfig& c) {
     case LocalFeatureKind::kOrb:
       // A lower FAST threshold than the default 20: object faces under
       // indoor light are low-contrast.
-      return cv::ORB::create(c.max_features, 1.2f, 8, 31, 0, 2,
+      // Over-detect; SpreadKeypoints trims to max_features.
+      return cv::ORB::create(c.max_features * 4, 1.2f, 8, 31, 0, 2,
                              cv::ORB::HARRIS_SCORE, 31, 12);
     case LocalFeatureKind::kAkaze:
       return cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, 0.0008f);
     case LocalFeatureKind::kSift:
-      return cv::SIFT::create(c.max_features, 3, 0.03, 10, 1.6, CV_8U);
+      return cv::SIFT::create(c.max_features * 4, 3, 0.03, 10, 1.6, CV_8U);
     case LocalFeatureKind::kNone:
       break;
   }
@@ -86,13 +79,39 @@ void StoreLocal(const std::vector<cv::KeyPoint>& kps, const cv::Mat& desc,
   }
 }
 
-// AKAZE has no feature cap: keep the strongest responses.
-void CapKeypoints(int max_features, std::vector<cv::KeyPoint>* kps) {
+// Keeps at most max_features keypoints spread over the image: each cell of
+// a grid first keeps its strongest share, then the strongest of the rest
+// fill the budget. Without this, high-contrast clutter (text, checkered
+// cloth) takes the whole budget and the object gets no features.
+void SpreadKeypoints(int max_features, cv::Size size,
+                     std::vector<cv::KeyPoint>* kps) {
   if (max_features <= 0 || kps->size() <= static_cast<size_t>(max_features)) {
     return;
   }
-  cv::KeyPointsFilter::retainBest(*kps, max_features);
-  kps->resize(std::min(kps->size(), static_cast<size_t>(max_features)));
+  constexpr int kCols = 8, kRows = 6;
+  const size_t quota = std::max(1, max_features / (kCols * kRows) / 2);
+  std::sort(kps->begin(), kps->end(),
+            [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
+              return a.response > b.response;
+            });
+  std::vector<size_t> per_cell(kCols * kRows, 0);
+  std::vector<cv::KeyPoint> kept, rest;
+  for (const cv::KeyPoint& k : *kps) {
+    const int cx =
+        std::clamp(static_cast<int>(k.pt.x * kCols / size.width), 0, kCols - 1);
+    const int cy = std::clamp(static_cast<int>(k.pt.y * kRows / size.height), 0,
+                              kRows - 1);
+    size_t& n = per_cell[cy * kCols + cx];
+    (n++ < quota ? kept : rest).push_back(k);
+  }
+  for (const cv::KeyPoint& k : rest) {
+    if (kept.size() >= static_cast<size_t>(max_features)) break;
+    kept.push_back(k);
+  }
+  if (kept.size() > static_cast<size_t>(max_features)) {
+    kept.resize(max_features);
+  }
+  *kps = std::move(kept);
 }
 
 }  // namespace
@@ -136,7 +155,7 @@ Status ComputeBuiltinKey(const cv::Mat& bgr, const KeyConfig& config,
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
     std::vector<cv::KeyPoint> kps;
     detector->detect(gray, kps);
-    CapKeypoints(config.max_features, &kps);
+    SpreadKeypoints(config.max_features, gray.size(), &kps);
     detector->compute(gray, kps, desc);
     StoreLocal(kps, desc, key);
   } catch (const cv::Exception& e) {

@@ -28,7 +28,7 @@ struct IndexConfig {
   int dim = 0;
   size_t hnsw_min_size = 50'000;  // switch exact scan -> hnswlib here
   int hnsw_m = 16;
-  int hnsw_ef_construction = 100;
+  int hnsw_ef_construction = 64;
   int hnsw_ef_search = 64;
   uint64_t seed = 42;
 };

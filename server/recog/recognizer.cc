@@ -4,7 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+#ifdef IOM_HAVE_WECHAT_QRCODE
+#include <opencv2/wechat_qrcode.hpp>
+#endif
 #include <shared_mutex>
 #include <unordered_map>
 
@@ -28,6 +32,19 @@ double Dot(const std::vector<float>& a, const std::vector<float>& b) {
   if (a.size() != b.size()) return 0;
   double s = 0;
   for (size_t i = 0; i < a.size(); ++i) s += double{a[i]} * b[i];
+  return s;
+}
+
+// Histogram intersection (Swain & Ballard) of the colour histograms behind
+// two global descriptors: entries are sqrt(h / sum h), so h = v^2. It
+// tolerates clutter better than the cosine the index ranks by, because
+// background colours found in only one frame cost nothing beyond their mass.
+double Intersection(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size()) return 0;
+  double s = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    s += std::min(double{a[i]} * a[i], double{b[i]} * b[i]);
+  }
   return s;
 }
 
@@ -56,12 +73,45 @@ Status CheckConfig(const RecognizerConfig& c) {
   return Status::Ok();
 }
 
-// QR codes are an explicit key: a robot operator may tag objects.
+// The finder-pattern search is the per-frame cost of QR support (most
+// frames carry no code), so it runs on a reduced grey image; only a frame
+// with a candidate pays for decoding, on a full-resolution crop.
+constexpr int kQrSearchSide = 480;
+
+std::string DecodeQrCrop(const cv::Mat& crop) {
+#ifdef IOM_HAVE_WECHAT_QRCODE
+  // Debian's cv::QRCodeDetector is built without its decoder (quirc).
+  cv::wechat_qrcode::WeChatQRCode decoder;
+  for (std::string& payload : decoder.detectAndDecode(crop)) {
+    if (!payload.empty()) return std::move(payload);
+  }
+  return "";
+#else
+  cv::QRCodeDetector decoder;
+  return decoder.detectAndDecode(crop);
+#endif
+}
+
+// QR codes are an explicit key: a robot operator may tag objects. Detectors
+// are made per call: they are not documented as re-entrant and cost
+// microseconds to construct.
 std::optional<std::string> FindQr(const cv::Mat& bgr) {
   try {
-    cv::QRCodeDetector detector;
+    cv::Mat gray;
+    cv::cvtColor(ShrinkToFit(bgr, kQrSearchSide), gray, cv::COLOR_BGR2GRAY);
+    const double scale = static_cast<double>(bgr.cols) / gray.cols;
+    cv::QRCodeDetector finder;
     std::vector<cv::Point2f> corners;
-    std::string payload = detector.detectAndDecode(bgr, corners);
+    if (!finder.detect(gray, corners) || corners.size() != 4) {
+      return std::nullopt;
+    }
+    for (cv::Point2f& p : corners) p *= scale;
+    cv::Rect box = cv::boundingRect(corners);
+    const int margin = std::max(box.width, box.height) / 4 + 8;
+    box = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin,
+                   box.height + 2 * margin) &
+          cv::Rect(0, 0, bgr.cols, bgr.rows);
+    std::string payload = DecodeQrCrop(bgr(box));
     if (!payload.empty()) return payload;
   } catch (const cv::Exception&) {
     // A detector failure means no readable code, not a bad frame.
@@ -133,7 +183,7 @@ StatusOr<PreparedImage> Recognizer::Impl::Prepare(
   IOM_ASSIGN_OR_RETURN(cv::Mat frame,
                        DecodeImage(bytes, config_.limits, &out.info));
   IOM_ASSIGN_OR_RETURN(cv::Mat work, ToWorkingImage(frame, config_.key));
-  if (config_.detect_qr) out.qr_payload = FindQr(work);
+  if (config_.detect_qr) out.qr_payload = FindQr(frame);
   IOM_RETURN_IF_ERROR(ComputeBuiltinKey(work, config_.key, &out.key));
   if (embedder_ != nullptr) {
     IOM_ASSIGN_OR_RETURN(out.key.embedding, embedder_->Embed(work));
@@ -251,7 +301,7 @@ std::vector<ViewPtr> Recognizer::Impl::Shortlist(const KeyView& query) const {
 
 Candidate Recognizer::Impl::Score(const KeyView& query,
                                   const StoredView& view) const {
-  double g = Dot(query.global, view.key.global);
+  double g = Intersection(query.global, view.key.global);
   if (embedder_ != nullptr && query.embedder_id == view.key.embedder_id) {
     g = (1 - config_.embedding_weight) * g +
         config_.embedding_weight * Dot(query.embedding, view.key.embedding);

@@ -40,12 +40,27 @@ std::vector<cv::DMatch> PutativeMatches(const KeyView& query,
   return good;
 }
 
-// A homography that mirrors or collapses the view is not a camera motion.
-bool Plausible(const cv::Mat& h) {
+// A homography that mirrors or collapses the object is not a view change.
+// The local area scale at point p is det(H) / w(p)^3 (w the projective
+// denominator); it is checked at the centroid of the inliers, where the
+// object is, not at the image origin.
+bool Plausible(const cv::Mat& h, const std::vector<cv::Point2f>& src,
+               const std::vector<uchar>& mask) {
   if (h.empty()) return false;
-  const double det = h.at<double>(0, 0) * h.at<double>(1, 1) -
-                     h.at<double>(0, 1) * h.at<double>(1, 0);
-  return det > 1.0 / 25 && det < 25;
+  cv::Point2d c(0, 0);
+  int n = 0;
+  for (size_t i = 0; i < src.size(); ++i) {
+    if (!mask[i]) continue;
+    c += cv::Point2d(src[i]);
+    ++n;
+  }
+  if (n == 0) return false;
+  c /= n;
+  const double w =
+      h.at<double>(2, 0) * c.x + h.at<double>(2, 1) * c.y + h.at<double>(2, 2);
+  if (w <= 0) return false;
+  const double scale = cv::determinant(h) / (w * w * w);
+  return scale > 1.0 / 16 && scale < 16;
 }
 
 }  // namespace
@@ -73,7 +88,10 @@ LocalMatch VerifyLocal(const KeyView& query, const KeyView& stored,
     std::vector<uchar> mask;
     const cv::Mat h = cv::findHomography(
         src, dst, cv::USAC_MAGSAC, config.reproj_threshold, mask, 2000, 0.995);
-    if (Plausible(h)) result.inliers = cv::countNonZero(mask);
+    const int inliers = cv::countNonZero(mask);
+    if (inliers >= config.min_inliers && Plausible(h, src, mask)) {
+      result.inliers = inliers;
+    }
   } catch (const cv::Exception&) {
     // Degenerate point sets make the estimator throw; that is "no geometry".
     result.inliers = 0;

@@ -10,11 +10,14 @@ struct VerifyConfig {
   double ratio = 0.8;             // Lowe's ratio test on the 2 nearest
   double reproj_threshold = 6.0;  // pixels, homography inlier threshold
   int min_matches = 8;            // fewer putative matches: no estimate
+  // Random pairs of cluttered frames reach 4-7 homography inliers (4 is
+  // the minimal sample); fewer than this counts as none.
+  int min_inliers = 8;
 };
 
 struct LocalMatch {
   int matches = 0;  // putative matches passing the ratio test
-  int inliers = 0;  // consistent with one homography (0 when none found)
+  int inliers = 0;  // consistent with one homography (0 below min_inliers)
 };
 
 // Matches query descriptors against stored ones and counts the matches

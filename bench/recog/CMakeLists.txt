@@ -1,0 +1,15 @@
+if(NOT IOM_BUILD_BENCH)
+  return()
+endif()
+add_executable(iom-recog-bench
+  accuracy.cc
+  dataset.cc
+  latency.cc
+  main.cc
+  metrics.cc
+)
+target_link_libraries(iom-recog-bench PRIVATE iom_recog ${OpenCV_LIBS}
+  Eigen3::Eigen nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+target_include_directories(iom-recog-bench PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(iom-recog-bench PRIVATE
+  IOM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

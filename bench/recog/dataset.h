@@ -1,0 +1,52 @@
+// Benchmark data: COIL photographs and the variants generated from them.
+//
+// Variants model what a robot sees between encounters:
+//   clean    the photograph as it is (object on black, 128×128 PNG)
+//   light    brightness/contrast/gamma changed (another time of day)
+//   clutter  the object cut out and pasted at a random scale and position
+//            onto a procedurally generated cluttered 320×240 scene (the
+//            COIL object keeps its own sharpness: enlarging a 128-pixel
+//            photograph would blur it and favour the crisp clutter)
+//            (shapes, textures, text), registration and query on
+//            different scenes, JPEG-encoded like a camera frame
+//   clutter+light  both
+// Everything is generated from a fixed seed.
+#ifndef IOM_BENCH_RECOG_DATASET_H_
+#define IOM_BENCH_RECOG_DATASET_H_
+
+#include <cstdint>
+#include <map>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace iom::recog::bench {
+
+enum class Variant { kClean, kLight, kClutter, kClutterLight };
+const char* VariantName(Variant v);
+
+// Loads objN__DEG.png files: objects[obj][deg] = BGR image.
+struct Coil {
+  std::map<int, std::map<int, cv::Mat>> objects;
+};
+bool LoadCoil(const std::string& dir, Coil* coil, std::string* error);
+
+// A random cluttered scene of the given size.
+cv::Mat ClutterScene(cv::Size size, uint64_t seed);
+
+// `object` (COIL, black background) pasted onto a fresh scene of `size` at
+// a random scale in [0.8, 1.3] and a random position.
+cv::Mat PasteOnClutter(const cv::Mat& object, cv::Size size, uint64_t seed);
+
+// Random brightness, contrast and gamma change.
+cv::Mat ChangeLighting(const cv::Mat& image, uint64_t seed);
+
+// The frame the benchmark sends for (object image, variant): encoded bytes,
+// PNG for clean/light (as stored), JPEG q90 for scenes, which are resized
+// to `scene_size` (the latency benchmark sends 640×480).
+std::string MakeFrame(const cv::Mat& object, Variant v, uint64_t seed,
+                      cv::Size scene_size = cv::Size(320, 240));
+
+}  // namespace iom::recog::bench
+
+#endif  // IOM_BENCH_RECOG_DATASET_H_

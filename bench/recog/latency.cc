@@ -1,0 +1,181 @@
+#include "bench/recog/latency.h"
+
+#include <chrono>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+
+#include "bench/recog/metrics.h"
+#include "server/recog/index.h"
+
+namespace iom::recog::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// Camera-like 640×480 JPEG frames: COIL objects on cluttered scenes.
+std::vector<std::string> Frames(const Coil& coil, int n) {
+  std::vector<std::string> out;
+  int i = 0;
+  while (static_cast<int>(out.size()) < n) {
+    for (const auto& [obj, views] : coil.objects) {
+      if (static_cast<int>(out.size()) >= n) break;
+      const cv::Mat& img = views.begin()->second;
+      out.push_back(MakeFrame(img, Variant::kClutter, 777 + 31 * i++,
+                              cv::Size(640, 480)));
+    }
+  }
+  return out;
+}
+
+// A sparse non-negative unit vector, like a colour histogram of a few
+// dominant colours, so similarities spread as on real keys.
+std::vector<float> SyntheticGlobal(int dim, std::mt19937_64& rng) {
+  std::vector<float> v(dim, 0.0f);
+  std::uniform_int_distribution<int> bin(0, dim - 1);
+  std::exponential_distribution<float> mass(1.0f);
+  for (int i = 0; i < 8; ++i) v[bin(rng)] += mass(rng);
+  double n = 0;
+  for (float& x : v) {
+    x = std::sqrt(x);
+    n += double{x} * x;
+  }
+  for (float& x : v) x = static_cast<float>(x / std::sqrt(n));
+  return v;
+}
+
+LatencyRow Row(std::string what, size_t stored, std::string index,
+               const std::vector<double>& ms) {
+  return {std::move(what),
+          stored,
+          std::move(index),
+          static_cast<int>(ms.size()),
+          Percentile(ms, 50),
+          Percentile(ms, 99),
+          -1,
+          ""};
+}
+
+std::vector<LatencyRow> KeyLatency(const Recognizer& rec,
+                                   const std::vector<std::string>& frames,
+                                   int samples) {
+  std::vector<double> with_qr, jpeg;
+  for (int i = 0; i < samples; ++i) {
+    const std::string& f = frames[i % frames.size()];
+    auto t0 = Clock::now();
+    auto p = rec.Prepare(f, {.key_view_jpeg = false});
+    auto t1 = Clock::now();
+    auto pj = rec.Prepare(f, {.key_view_jpeg = true});
+    auto t2 = Clock::now();
+    if (!p.ok() || !pj.ok()) continue;
+    with_qr.push_back(Ms(t0, t1));
+    jpeg.push_back(Ms(t1, t2));
+  }
+  return {Row("key (Prepare, 640x480 jpeg)", 0, "-", with_qr),
+          Row("key + key-view jpeg", 0, "-", jpeg)};
+}
+
+// A recognizer holding `n` views: the real keys of `frames` under random
+// global descriptors (their local features are what verification costs).
+std::unique_ptr<Recognizer> Populate(const RecognizerConfig& config,
+                                     const std::vector<KeyView>& pool,
+                                     size_t n) {
+  auto rec = std::move(Recognizer::Create(config)).value();
+  std::mt19937_64 rng(config.seed);
+  for (size_t i = 0; i < n; ++i) {
+    KeyView k = pool[i % pool.size()];
+    k.global = SyntheticGlobal(static_cast<int>(k.global.size()), rng);
+    (void)rec->AddView(static_cast<int64_t>(i) + 1000,
+                       static_cast<int64_t>(i) + 1000, k);
+  }
+  return rec;
+}
+
+// Index search alone at size n: graph build time, p50/p99 and recall@10
+// against the exact answer.
+std::vector<LatencyRow> IndexLatency(size_t n, int dim, int samples,
+                                     const RecognizerConfig& config) {
+  IndexConfig ic{
+      .dim = dim, .hnsw_min_size = config.hnsw_min_views, .seed = config.seed};
+  DescriptorIndex graph(ic);
+  ic.hnsw_min_size = n + 1;  // never switches: the exact reference
+  DescriptorIndex exact(ic);
+  std::mt19937_64 rng(config.seed + 1);
+  auto t0 = Clock::now();
+  std::vector<std::vector<float>> data(n);
+  for (size_t i = 0; i < n; ++i) data[i] = SyntheticGlobal(dim, rng);
+  for (size_t i = 0; i < n; ++i) (void)graph.Add(i, data[i]);
+  const double build_s = Ms(t0, Clock::now()) / 1000;
+  for (size_t i = 0; i < n; ++i) (void)exact.Add(i, data[i]);
+  std::vector<double> g_ms, e_ms;
+  double found = 0;
+  for (int i = 0; i < samples; ++i) {
+    const std::vector<float> q = SyntheticGlobal(dim, rng);
+    auto a = Clock::now();
+    const auto approx = graph.Search(q, 16);
+    auto b = Clock::now();
+    const auto truth = exact.Search(q, 10);
+    auto c = Clock::now();
+    g_ms.push_back(Ms(a, b));
+    e_ms.push_back(Ms(b, c));
+    for (const Neighbour& t : truth) {
+      for (size_t j = 0; j < std::min<size_t>(10, approx.size()); ++j) {
+        if (approx[j].label == t.label) found += 1;
+      }
+    }
+  }
+  LatencyRow g = Row("index search (k=16)", n,
+                     graph.using_hnsw() ? "hnsw" : "exact", g_ms);
+  g.extra = found / (10.0 * samples);
+  g.extra_name = "recall@10";
+  LatencyRow build = g;
+  build.what = "index build";
+  build.samples = 1;
+  build.p50_ms = build.p99_ms = build_s * 1000;
+  build.extra = -1;
+  return {g, Row("index search (k=10)", n, "exact", e_ms), build};
+}
+
+}  // namespace
+
+std::vector<LatencyRow> RunLatency(const Coil& coil, const LatencyOptions& o) {
+  std::vector<LatencyRow> rows;
+  auto rec = std::move(Recognizer::Create(o.config)).value();
+  const std::vector<std::string> frames = Frames(coil, 64);
+  for (LatencyRow& r : KeyLatency(*rec, frames, o.samples)) rows.push_back(r);
+  std::vector<KeyView> pool;
+  for (const std::string& f : frames) {
+    auto p = rec->Prepare(f, {.key_view_jpeg = false});
+    if (p.ok()) pool.push_back(std::move(p->key));
+  }
+  for (size_t n : o.recall_sizes) {
+    auto store = Populate(o.config, pool, n);
+    std::vector<double> recall_ms, search_ms;
+    for (int i = 0; i < o.samples; ++i) {
+      const std::string& f = frames[(i * 7) % frames.size()];
+      auto t0 = Clock::now();
+      auto p = store->Prepare(f, {.key_view_jpeg = false});
+      auto t1 = Clock::now();
+      if (!p.ok()) continue;
+      const Recognition r = store->Recognize(p->key);
+      auto t2 = Clock::now();
+      recall_ms.push_back(Ms(t0, t2));
+      search_ms.push_back(Ms(t1, t2));
+    }
+    const std::string index = n >= o.config.hnsw_min_views ? "hnsw" : "exact";
+    rows.push_back(Row("recall (key+search+verify)", n, index, recall_ms));
+    rows.push_back(Row("  search+verify only", n, index, search_ms));
+    std::fprintf(stderr, "  recall at %zu: done\n", n);
+  }
+  const int dim = pool.empty() ? 72 : static_cast<int>(pool[0].global.size());
+  for (LatencyRow& r : IndexLatency(o.index_size, dim, o.samples, o.config)) {
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace iom::recog::bench

@@ -1,0 +1,34 @@
+// Latency of key computation, recall and index search (one thread).
+#ifndef IOM_BENCH_RECOG_LATENCY_H_
+#define IOM_BENCH_RECOG_LATENCY_H_
+
+#include <string>
+#include <vector>
+
+#include "bench/recog/dataset.h"
+#include "server/recog/recognizer.h"
+
+namespace iom::recog::bench {
+
+struct LatencyRow {
+  std::string what;  // "key 640x480 jpeg", "recall", "index search", ...
+  size_t stored = 0;
+  std::string index;  // "exact" / "hnsw"
+  int samples = 0;
+  double p50_ms = 0, p99_ms = 0;
+  double extra = -1;  // row-specific: build seconds, recall@10
+  std::string extra_name;
+};
+
+struct LatencyOptions {
+  std::vector<size_t> recall_sizes = {1000, 10000, 100000};
+  size_t index_size = 1000000;
+  int samples = 200;
+  RecognizerConfig config;
+};
+
+std::vector<LatencyRow> RunLatency(const Coil& coil, const LatencyOptions& o);
+
+}  // namespace iom::recog::bench
+
+#endif  // IOM_BENCH_RECOG_LATENCY_H_
