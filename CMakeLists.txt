@@ -73,7 +73,7 @@ endfunction()
 set(IOM_COMPONENTS
   proto
   server/store server/recog server/vlm server/distill server/jobs
-  server/memory server/http server
+  server/memory server/http server/api server
   client policy robot robot/sim
   tests bench)
 # -DIOM_ONLY="proto;server/store" builds a subset (while others are mid-edit).

@@ -1,0 +1,10 @@
+add_library(iom_daemon config.cc daemon.cc)
+target_compile_definitions(iom_daemon PUBLIC IOM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(iom_daemon
+  PUBLIC iom_proto
+  PRIVATE iom_api iom_http iom_memory iom_store iom_recog iom_vlm iom_jobs
+          iom_metrics CLI11::CLI11 spdlog::spdlog)
+
+add_executable(iomd main.cc)
+target_link_libraries(iomd PRIVATE iom_daemon spdlog::spdlog)
+install(TARGETS iomd RUNTIME DESTINATION bin)

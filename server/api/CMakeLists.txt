@@ -1,0 +1,3 @@
+add_library(iom_api routes.cc metrics_bridge.cc)
+target_link_libraries(iom_api PUBLIC iom_http iom_memory iom_metrics iom_store
+                      iom_proto)

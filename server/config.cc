@@ -1,0 +1,250 @@
+#include "server/config.h"
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <sstream>
+
+#include "server/http/auth.h"
+
+namespace iom::daemon {
+namespace {
+
+void AddOptions(CLI::App& app, DaemonConfig& c) {
+  app.add_option("--listen", c.listen, "HOST:PORT to serve on")
+      ->envname("IOM_LISTEN")
+      ->capture_default_str();
+  app.add_option("--data-dir", c.data_dir, "directory of the SQLite store")
+      ->envname("IOM_DATA_DIR")
+      ->capture_default_str();
+  app.add_option("--tokens-file", c.tokens_file,
+                 "bearer tokens: lines 'name scope sha256:<hex>'")
+      ->envname("IOM_TOKENS_FILE");
+  app.add_option("--allow-unauthenticated-remote",
+                 c.allow_unauthenticated_remote,
+                 "serve a non-loopback address without tokens")
+      ->envname("IOM_ALLOW_UNAUTHENTICATED_REMOTE");
+  app.add_option("--tasks-dir", c.tasks_dir, "extra task files (*.json)")
+      ->envname("IOM_TASKS_DIR");
+  app.add_option("--log-level", c.log_level, "trace|debug|info|warn|error")
+      ->envname("IOM_LOG_LEVEL")
+      ->capture_default_str();
+  app.add_option("--synchronous-full", c.synchronous_full,
+                 "fsync every commit (false: survive crashes, not power loss)")
+      ->envname("IOM_SYNCHRONOUS_FULL")
+      ->capture_default_str();
+  app.add_option("--worker-threads", c.worker_threads, "connection threads")
+      ->envname("IOM_WORKER_THREADS")
+      ->capture_default_str();
+  app.add_option("--max-connections", c.max_connections,
+                 "open connections before a canned 503")
+      ->envname("IOM_MAX_CONNECTIONS")
+      ->capture_default_str();
+  app.add_option("--max-inflight", c.max_inflight,
+                 "concurrent heavy requests (0: 2x cores)")
+      ->envname("IOM_MAX_INFLIGHT")
+      ->capture_default_str();
+  app.add_option("--max-queued", c.max_queued,
+                 "heavy requests waiting before 503 + Retry-After")
+      ->envname("IOM_MAX_QUEUED")
+      ->capture_default_str();
+  app.add_option("--max-body-mb", c.max_body_mb, "request body cap (MiB)")
+      ->envname("IOM_MAX_BODY_MB")
+      ->capture_default_str();
+  app.add_option("--header-timeout-ms", c.header_timeout_ms,
+                 "time to send a request head (slowloris bound)")
+      ->envname("IOM_HEADER_TIMEOUT_MS")
+      ->capture_default_str();
+  app.add_option("--shutdown-drain-ms", c.shutdown_drain_ms,
+                 "SIGTERM: time in-flight requests get to finish")
+      ->envname("IOM_SHUTDOWN_DRAIN_MS")
+      ->capture_default_str();
+}
+
+void AddMemoryOptions(CLI::App& app, DaemonConfig& c) {
+  app.add_option("--accept-threshold", c.accept_threshold,
+                 "recognition: fused score needed for a hit")
+      ->envname("IOM_ACCEPT_THRESHOLD");
+  app.add_option("--max-views-per-instance", c.max_views_per_instance,
+                 "recognition: key views kept per instance")
+      ->envname("IOM_MAX_VIEWS_PER_INSTANCE")
+      ->capture_default_str();
+  app.add_option("--onnx-model", c.onnx_model,
+                 "recognition: optional ONNX CNN embedder")
+      ->envname("IOM_ONNX_MODEL");
+  app.add_option("--add-key-views", c.add_key_views,
+                 "add encounter first frames as key views")
+      ->envname("IOM_ADD_KEY_VIEWS")
+      ->capture_default_str();
+  app.add_option("--ambiguity-threshold", c.ambiguity_threshold,
+                 "contradictions before a key is marked ambiguous")
+      ->envname("IOM_AMBIGUITY_THRESHOLD")
+      ->capture_default_str();
+  app.add_option("--vlm-distill", c.vlm_distill, "never|fallback|always")
+      ->envname("IOM_VLM_DISTILL")
+      ->capture_default_str();
+  app.add_option("--recall-verifier", c.recall_verifier, "none|vlm")
+      ->envname("IOM_RECALL_VERIFIER")
+      ->capture_default_str();
+  app.add_option("--recall-vlm-deadline-ms", c.recall_vlm_deadline_ms,
+                 "VLM recall verification deadline")
+      ->envname("IOM_RECALL_VLM_DEADLINE_MS")
+      ->capture_default_str();
+  app.add_option("--distill-vlm-deadline-ms", c.distill_vlm_deadline_ms,
+                 "VLM distillation deadline per attempt")
+      ->envname("IOM_DISTILL_VLM_DEADLINE_MS")
+      ->capture_default_str();
+  app.add_option("--vlm-base-url", c.vlm_base_url,
+                 "OpenAI-compatible base URL, e.g. http://127.0.0.1:8000/v1")
+      ->envname("IOM_VLM_BASE_URL");
+  app.add_option("--vlm-model", c.vlm_model, "model name")
+      ->envname("IOM_VLM_MODEL")
+      ->capture_default_str();
+  app.add_option("--vlm-api-key-file", c.vlm_api_key_file,
+                 "file holding the API key (or set IOM_VLM_API_KEY)")
+      ->envname("IOM_VLM_API_KEY_FILE");
+  app.add_option("--vlm-timeout-ms", c.vlm_timeout_ms, "per VLM request")
+      ->envname("IOM_VLM_TIMEOUT_MS")
+      ->capture_default_str();
+  app.add_option("--vlm-max-retries", c.vlm_max_retries, "on 429/5xx")
+      ->envname("IOM_VLM_MAX_RETRIES")
+      ->capture_default_str();
+  app.add_option("--vlm-max-concurrency", c.vlm_max_concurrency,
+                 "VLM calls in flight")
+      ->envname("IOM_VLM_MAX_CONCURRENCY")
+      ->capture_default_str();
+  app.add_option("--vlm-response-format", c.vlm_response_format,
+                 "json_schema|json_object|none")
+      ->envname("IOM_VLM_RESPONSE_FORMAT")
+      ->capture_default_str();
+  app.add_option("--job-workers", c.job_workers, "distillation job threads")
+      ->envname("IOM_JOB_WORKERS")
+      ->capture_default_str();
+  app.add_option("--job-max-attempts", c.job_max_attempts,
+                 "VLM distillation attempts before giving up")
+      ->envname("IOM_JOB_MAX_ATTEMPTS")
+      ->capture_default_str();
+}
+
+std::string ReadSecretFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  while (!s.empty() &&
+         (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) {
+    s.pop_back();
+  }
+  return s;
+}
+
+}  // namespace
+
+ParsedCommandLine ParseCommandLine(int argc, char** argv) {
+  ParsedCommandLine parsed;
+  DaemonConfig& c = parsed.config;
+  CLI::App app{"iomd: instance-oriented procedure memory daemon"};
+  app.set_config("--config", "", "config file (TOML/INI key = value)")
+      ->envname("IOM_CONFIG");
+  bool print_config = false, version = false;
+  std::string hash_token;
+  app.add_flag("--print-config", print_config,
+               "print the effective configuration and exit");
+  app.add_flag("--version", version, "print the version and exit");
+  app.add_option("--hash-token", hash_token,
+                 "print the sha256: form of a token for a tokens file");
+  AddOptions(app, c);
+  AddMemoryOptions(app, c);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::ostringstream out, err;
+    parsed.exit_code = app.exit(e, out, err);
+    parsed.output = out.str() + err.str();
+    return parsed;
+  }
+  if (const char* tokens = std::getenv("IOM_TOKENS")) c.tokens_env = tokens;
+  if (const char* key = std::getenv("IOM_VLM_API_KEY")) c.vlm_api_key = key;
+  if (!c.vlm_api_key_file.empty())
+    c.vlm_api_key = ReadSecretFile(c.vlm_api_key_file);
+  if (auto* opt = app.get_option("--config"); opt && opt->count() > 0) {
+    c.config_file = opt->as<std::string>();
+  }
+  if (version) {
+    parsed.exit_code = 0;
+    parsed.output = std::string("iomd ") + IOM_VERSION + "\n";
+  } else if (!hash_token.empty()) {
+    parsed.exit_code = 0;
+    parsed.output = http::HashToken(hash_token) + "\n";
+  } else if (print_config) {
+    parsed.exit_code = 0;
+    parsed.output = ConfigToText(c);
+  }
+  return parsed;
+}
+
+std::string ConfigToText(const DaemonConfig& c) {
+  std::ostringstream out;
+  auto secret = [](const std::string& s) {
+    return s.empty() ? std::string("<unset>") : std::string("<redacted>");
+  };
+  out << "listen = " << c.listen << "\n"
+      << "data-dir = " << c.data_dir << "\n"
+      << "config = " << c.config_file << "\n"
+      << "tokens-file = " << c.tokens_file << "\n"
+      << "IOM_TOKENS = " << secret(c.tokens_env) << "\n"
+      << "allow-unauthenticated-remote = " << c.allow_unauthenticated_remote
+      << "\n"
+      << "tasks-dir = " << c.tasks_dir << "\n"
+      << "log-level = " << c.log_level << "\n"
+      << "synchronous-full = " << c.synchronous_full << "\n"
+      << "worker-threads = " << c.worker_threads << "\n"
+      << "max-connections = " << c.max_connections << "\n"
+      << "max-inflight = " << c.max_inflight << "\n"
+      << "max-queued = " << c.max_queued << "\n"
+      << "max-body-mb = " << c.max_body_mb << "\n"
+      << "header-timeout-ms = " << c.header_timeout_ms << "\n"
+      << "shutdown-drain-ms = " << c.shutdown_drain_ms << "\n"
+      << "accept-threshold = "
+      << (c.accept_threshold ? std::to_string(*c.accept_threshold)
+                             : std::string("<calibrated default>"))
+      << "\n"
+      << "max-views-per-instance = " << c.max_views_per_instance << "\n"
+      << "onnx-model = " << c.onnx_model << "\n"
+      << "add-key-views = " << c.add_key_views << "\n"
+      << "ambiguity-threshold = " << c.ambiguity_threshold << "\n"
+      << "vlm-distill = " << c.vlm_distill << "\n"
+      << "recall-verifier = " << c.recall_verifier << "\n"
+      << "recall-vlm-deadline-ms = " << c.recall_vlm_deadline_ms << "\n"
+      << "distill-vlm-deadline-ms = " << c.distill_vlm_deadline_ms << "\n"
+      << "vlm-base-url = " << c.vlm_base_url << "\n"
+      << "vlm-model = " << c.vlm_model << "\n"
+      << "vlm-api-key = " << secret(c.vlm_api_key) << "\n"
+      << "vlm-timeout-ms = " << c.vlm_timeout_ms << "\n"
+      << "vlm-max-retries = " << c.vlm_max_retries << "\n"
+      << "vlm-max-concurrency = " << c.vlm_max_concurrency << "\n"
+      << "vlm-response-format = " << c.vlm_response_format << "\n"
+      << "job-workers = " << c.job_workers << "\n"
+      << "job-max-attempts = " << c.job_max_attempts << "\n";
+  return out.str();
+}
+
+Status SplitListen(const std::string& listen, std::string* host, int* port) {
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos || colon == 0) {
+    return InvalidArgument("listen: expected HOST:PORT, got '" + listen + "'");
+  }
+  *host = listen.substr(0, colon);
+  if (host->size() > 2 && host->front() == '[' && host->back() == ']') {
+    *host = host->substr(1, host->size() - 2);
+  }
+  const std::string p = listen.substr(colon + 1);
+  char* end = nullptr;
+  const long value = std::strtol(p.c_str(), &end, 10);
+  if (p.empty() || *end != '\0' || value < 0 || value > 65535) {
+    return InvalidArgument("listen: bad port '" + p + "'");
+  }
+  *port = static_cast<int>(value);
+  return Status::Ok();
+}
+
+}  // namespace iom::daemon

@@ -1,0 +1,251 @@
+#include "server/daemon.h"
+
+#include <fcntl.h>
+#include <spdlog/spdlog.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "proto/catalog.h"
+#include "server/api/routes.h"
+#include "server/http/auth.h"
+#include "server/http/http_server.h"
+#include "server/jobs/job_runner.h"
+#include "server/memory/memory_service.h"
+#include "server/metrics/metrics.h"
+#include "server/recog/recognizer.h"
+#include "server/store/store.h"
+#include "server/vlm/client.h"
+
+namespace iom::daemon {
+
+struct Daemon::Parts {
+  int lock_fd = -1;
+  std::string data_dir;
+  metrics::Registry registry;
+  std::unique_ptr<store::Store> store;
+  std::unique_ptr<recog::Recognizer> recognizer;
+  memory::TaskCatalog catalog;
+  std::unique_ptr<vlm::VlmClient> vlm;
+  std::unique_ptr<memory::MemoryService> memory;
+  std::unique_ptr<jobs::JobRunner> jobs;
+  std::unique_ptr<http::TokenStore> tokens;
+  std::unique_ptr<http::HttpServer> http;
+  int shutdown_drain_ms = 10'000;
+};
+
+namespace {
+
+bool IsLoopback(const std::string& host) {
+  return host == "127.0.0.1" || host == "localhost" || host == "::1" ||
+         host.rfind("127.", 0) == 0;
+}
+
+// One daemon per data dir: a second one would fight over the WAL.
+StatusOr<int> LockDataDir(const std::string& dir) {
+  const std::string path = dir + "/iomd.lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return FailedPrecondition("cannot open " + path);
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return FailedPrecondition("another iomd holds " + path);
+  }
+  return fd;
+}
+
+}  // namespace
+
+Daemon::Daemon() : parts_(std::make_unique<Parts>()) {}
+
+Daemon::~Daemon() {
+  Shutdown();
+  if (parts_->lock_fd >= 0) ::close(parts_->lock_fd);
+}
+
+StatusOr<std::unique_ptr<Daemon>> Daemon::Start(const DaemonConfig& config) {
+  std::unique_ptr<Daemon> d(new Daemon());
+  IOM_RETURN_IF_ERROR(d->Open(config));
+  return d;
+}
+
+int Daemon::port() const { return parts_->http ? parts_->http->port() : 0; }
+
+Status Daemon::Open(const DaemonConfig& config) {
+  std::string host;
+  int port = 0;
+  IOM_RETURN_IF_ERROR(SplitListen(config.listen, &host, &port));
+  IOM_RETURN_IF_ERROR(OpenAuth(config, host));
+  std::error_code ec;
+  std::filesystem::create_directories(config.data_dir, ec);
+  if (ec) {
+    return FailedPrecondition("data dir " + config.data_dir + ": " +
+                              ec.message());
+  }
+  parts_->data_dir = config.data_dir;
+  IOM_ASSIGN_OR_RETURN(parts_->lock_fd, LockDataDir(config.data_dir));
+  IOM_ASSIGN_OR_RETURN(
+      parts_->store,
+      store::Store::Open({.path = config.data_dir + "/iom.db",
+                          .synchronous_full = config.synchronous_full}));
+  spdlog::info("iomd: store path={}/iom.db schema_version={} synchronous={}",
+               config.data_dir, parts_->store->schema_version(),
+               config.synchronous_full ? "full" : "normal");
+  IOM_RETURN_IF_ERROR(OpenRecognition(config));
+  IOM_RETURN_IF_ERROR(OpenVlm(config));
+  IOM_RETURN_IF_ERROR(OpenMemory(config));
+  IOM_RETURN_IF_ERROR(OpenHttp(config, host, port));
+  ready_ = true;
+  return Status::Ok();
+}
+
+Status Daemon::OpenAuth(const DaemonConfig& config, const std::string& host) {
+  auto tokens = std::make_unique<http::TokenStore>();
+  std::vector<std::string> warnings;
+  if (!config.tokens_file.empty()) {
+    IOM_ASSIGN_OR_RETURN(*tokens,
+                         http::LoadTokensFile(config.tokens_file, &warnings));
+  }
+  if (!config.tokens_env.empty()) {
+    IOM_ASSIGN_OR_RETURN(http::TokenStore env,
+                         http::ParseTokensEnv(config.tokens_env));
+    IOM_RETURN_IF_ERROR(tokens->Merge(env));
+  }
+  for (const std::string& w : warnings) spdlog::warn("iomd: tokens {}", w);
+  if (tokens->empty()) {
+    if (!IsLoopback(host) && !config.allow_unauthenticated_remote) {
+      return FailedPrecondition(
+          "refusing to serve " + host +
+          " without tokens; set --tokens-file (or IOM_TOKENS), or "
+          "--allow-unauthenticated-remote=true behind a trusted proxy");
+    }
+    spdlog::warn("iomd: auth=off (no tokens configured)");
+    return Status::Ok();
+  }
+  spdlog::info("iomd: auth=bearer tokens={}", tokens->size());
+  parts_->tokens = std::move(tokens);
+  return Status::Ok();
+}
+
+Status Daemon::OpenRecognition(const DaemonConfig& config) {
+  recog::RecognizerConfig rc;
+  if (config.accept_threshold) rc.accept_threshold = *config.accept_threshold;
+  rc.max_views_per_instance = config.max_views_per_instance;
+  rc.onnx_model_path = config.onnx_model;
+  IOM_ASSIGN_OR_RETURN(parts_->recognizer, recog::Recognizer::Create(rc));
+  return Status::Ok();
+}
+
+Status Daemon::OpenVlm(const DaemonConfig& config) {
+  if (config.vlm_base_url.empty()) {
+    spdlog::info("iomd: vlm=off (no vlm-base-url): rule distiller only");
+    return Status::Ok();
+  }
+  vlm::VlmConfig vc;
+  vc.base_url = config.vlm_base_url;
+  vc.model = config.vlm_model;
+  vc.api_key = config.vlm_api_key;
+  vc.request_timeout_ms = config.vlm_timeout_ms;
+  vc.max_retries = config.vlm_max_retries;
+  vc.max_concurrency = config.vlm_max_concurrency;
+  IOM_ASSIGN_OR_RETURN(vc.response_format,
+                       vlm::ParseResponseFormat(config.vlm_response_format));
+  IOM_ASSIGN_OR_RETURN(parts_->vlm, vlm::VlmClient::CreateWithCurl(vc));
+  spdlog::info("iomd: vlm={}", vc.ToString());
+  return Status::Ok();
+}
+
+Status Daemon::OpenMemory(const DaemonConfig& config) {
+  IOM_ASSIGN_OR_RETURN(std::vector<Task> builtin, BuiltinTasks());
+  for (Task& t : builtin) {
+    parts_->catalog.Put(std::move(t), memory::TaskCatalog::Origin::kBuiltin);
+  }
+  if (!config.tasks_dir.empty()) {
+    IOM_ASSIGN_OR_RETURN(std::vector<Task> extra,
+                         LoadTaskDir(config.tasks_dir));
+    for (Task& t : extra) {
+      parts_->catalog.Put(std::move(t),
+                          memory::TaskCatalog::Origin::kDirectory);
+    }
+  }
+  memory::MemoryConfig mc;
+  mc.add_key_views = config.add_key_views;
+  mc.ambiguity_threshold = config.ambiguity_threshold;
+  IOM_ASSIGN_OR_RETURN(mc.vlm_distill,
+                       distill::ParseVlmMode(config.vlm_distill));
+  IOM_ASSIGN_OR_RETURN(mc.recall_verifier,
+                       memory::ParseRecallVerifier(config.recall_verifier));
+  mc.recall_vlm_deadline_ms = config.recall_vlm_deadline_ms;
+  mc.distill_vlm_deadline_ms = config.distill_vlm_deadline_ms;
+  mc.accept_threshold = parts_->recognizer->config().accept_threshold;
+  parts_->memory = std::make_unique<memory::MemoryService>(
+      parts_->store.get(), parts_->recognizer.get(), &parts_->catalog,
+      &SystemClock::Get(), mc, parts_->vlm.get());
+  IOM_RETURN_IF_ERROR(parts_->memory->Load());
+  spdlog::info("iomd: tasks={}", parts_->catalog.size());
+  parts_->jobs = std::make_unique<jobs::JobRunner>(
+      parts_->store.get(), &SystemClock::Get(),
+      jobs::JobRunnerOptions{.workers = config.job_workers,
+                             .max_attempts = config.job_max_attempts});
+  if (auto handler = parts_->memory->MakeDistillJobHandler()) {
+    parts_->jobs->Register("distill", std::move(handler));
+  }
+  jobs::JobRunner* runner = parts_->jobs.get();
+  parts_->memory->SetJobNotifier([runner] { runner->Notify(); });
+  return parts_->jobs->Start();
+}
+
+Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
+                        int port) {
+  http::ServerOptions so;
+  so.host = host;
+  so.port = port;
+  so.worker_threads = static_cast<size_t>(config.worker_threads);
+  so.max_connections = static_cast<size_t>(config.max_connections);
+  so.max_inflight = static_cast<size_t>(config.max_inflight);
+  so.max_queued = static_cast<size_t>(config.max_queued);
+  so.max_body_bytes = static_cast<size_t>(config.max_body_mb) << 20;
+  so.header_timeout = std::chrono::milliseconds(config.header_timeout_ms);
+  parts_->shutdown_drain_ms = config.shutdown_drain_ms;
+  parts_->http = std::make_unique<http::HttpServer>(
+      so, &parts_->registry, parts_->tokens.get(), &SystemClock::Get());
+  api::ApiContext ctx;
+  ctx.memory = parts_->memory.get();
+  ctx.store = parts_->store.get();
+  ctx.registry = &parts_->registry;
+  ctx.clock = &SystemClock::Get();
+  ctx.backup_dir = config.data_dir + "/backups";
+  ctx.ready = [this] { return ready_.load(); };
+  ctx.version = {{"iomd", IOM_VERSION},
+                 {"api", "v1"},
+                 {"schema_version", parts_->store->schema_version()},
+                 {"tasks", parts_->catalog.size()},
+                 {"vlm", parts_->vlm ? parts_->vlm->config().model : ""}};
+  ctx.max_image_body_bytes = so.max_body_bytes;
+  api::RegisterRoutes(*parts_->http, ctx);
+  recog::Recognizer* recognizer = parts_->recognizer.get();
+  parts_->registry.AddCallbackGauge(
+      "iom_instances_indexed", "Instances in the recognition index",
+      [recognizer] {
+        return static_cast<double>(recognizer->instance_count());
+      });
+  IOM_ASSIGN_OR_RETURN(int bound, parts_->http->Start());
+  spdlog::info("iomd: listening host={} port={}", host, bound);
+  return Status::Ok();
+}
+
+void Daemon::Shutdown() {
+  if (stopped_) return;
+  stopped_ = true;
+  ready_ = false;
+  if (parts_->http) {
+    parts_->http->Stop(std::chrono::milliseconds(parts_->shutdown_drain_ms));
+  }
+  if (parts_->jobs) parts_->jobs->Stop();
+  if (parts_->store) {
+    Status checkpoint = parts_->store->Checkpoint();
+    spdlog::info("iomd: stopped checkpoint={}", checkpoint.ToString());
+  }
+}
+
+}  // namespace iom::daemon

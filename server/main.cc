@@ -1,0 +1,43 @@
+// iomd: the IOM memory daemon. `iomd --help` lists every option.
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "server/config.h"
+#include "server/daemon.h"
+
+int main(int argc, char** argv) {
+  iom::daemon::ParsedCommandLine parsed =
+      iom::daemon::ParseCommandLine(argc, argv);
+  if (parsed.exit_code) {
+    std::cout << parsed.output;
+    return *parsed.exit_code;
+  }
+  spdlog::set_level(spdlog::level::from_str(parsed.config.log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%eZ %l %v",
+                      spdlog::pattern_time_type::utc);
+  // Signals are taken synchronously by this thread; every other thread
+  // inherits the blocked mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  auto daemon = iom::daemon::Daemon::Start(parsed.config);
+  if (!daemon.ok()) {
+    spdlog::critical("iomd: start failed: {}", daemon.status().ToString());
+    return 1;
+  }
+  // For scripts and tests that asked for port 0.
+  std::printf("iomd: listening on port %d\n", (*daemon)->port());
+  std::fflush(stdout);
+  int received = 0;
+  sigwait(&signals, &received);
+  spdlog::info("iomd: signal={} shutting down", received);
+  (*daemon)->Shutdown();
+  return 0;
+}
