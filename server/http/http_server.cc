@@ -1,0 +1,643 @@
+// The cpp-httplib glue. How the library (0.11.4) is bent into shape:
+//
+// - process_and_close_socket (virtual) is overridden, so this file owns the
+//   connection loop: one ConnIo per connection (deadlines, header budget,
+//   a read buffer that survives between pipelined requests), keep-alive
+//   waits that end on Stop(), the close decision after each request, and a
+//   lingering close when the client may still be sending. Each request is
+//   handed to the library's protected process_request() for parsing.
+// - The library's own parsing stops at the head: the pre-routing handler
+//   (run after the head, before the library would read a body) does the
+//   checks, reads the body itself from the ConnIo and calls the handler,
+//   then returns Handled, so the library never reads a body (its readers
+//   have no deadline, and read to EOF without Content-Length) and never
+//   routes (std::regex). The Expect: 100-continue handler runs the same
+//   checks before "100 Continue" would be sent.
+// - The error handler gives library-made errors (bad request line, head
+//   too large or too slow) a JSON body; the post-routing handler, which
+//   runs just before the head is written, sets X-Request-ID and
+//   Connection: close.
+// - new_task_queue supplies the worker pool, which counts connections and
+//   refuses those over the limit on the accepting thread.
+// Hooks find their request through a thread_local: process_request runs
+// them all on the connection's thread.
+#include "server/http/http_server.h"
+
+#include <httplib.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <spdlog/spdlog.h>
+#include <sys/eventfd.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+
+#include "server/http/errors.h"
+#include "server/http/pipeline.h"
+#include "server/http/request_id.h"
+#include "server/http/socket_io.h"
+
+namespace iom::http {
+namespace {
+
+using Steady = std::chrono::steady_clock;
+using LibRequest = httplib::Request;
+using LibResponse = httplib::Response;
+using HandlerResult = httplib::Server::HandlerResponse;
+
+struct RequestCtx {
+  explicit RequestCtx(ConnIo* conn) : io(conn) {}
+  ConnIo* io;
+  RequestState state;
+  HttpRequest req;
+  bool head_done = false;  // the library parsed the head
+};
+
+thread_local RequestCtx* t_request = nullptr;
+// Set while the accepting thread refuses a connection over the limit.
+thread_local bool t_refuse = false;
+
+bool PollNow(int fd, short events, std::chrono::milliseconds timeout) {
+  pollfd p{fd, events, 0};
+  return ::poll(&p, 1, int(timeout.count())) > 0;
+}
+
+// The library's view of a ConnIo.
+class StreamAdapter final : public httplib::Stream {
+ public:
+  StreamAdapter(ConnIo* io, std::chrono::milliseconds read_timeout,
+                std::chrono::milliseconds write_timeout)
+      : io_(io), read_timeout_(read_timeout), write_timeout_(write_timeout) {}
+  bool is_readable() const override {
+    return io_->HasBuffered() || PollNow(io_->fd(), POLLIN, read_timeout_);
+  }
+  bool is_writable() const override {
+    return PollNow(io_->fd(), POLLOUT, write_timeout_);
+  }
+  ssize_t read(char* ptr, size_t size) override { return io_->Read(ptr, size); }
+  ssize_t write(const char* ptr, size_t size) override {
+    return io_->Write(ptr, size);
+  }
+  void get_remote_ip_and_port(std::string& ip, int& port) const override {
+    ip = io_->peer_ip();
+    port = io_->peer_port();
+  }
+  void get_local_ip_and_port(std::string& ip, int& port) const override {
+    ip = io_->local_ip();
+    port = io_->local_port();
+  }
+  socket_t socket() const override { return io_->fd(); }
+
+ private:
+  ConnIo* io_;
+  std::chrono::milliseconds read_timeout_, write_timeout_;
+};
+
+// Headers the library adds to requests itself (and a client could forge).
+bool IsPseudoHeader(const std::string& name) {
+  return name == "REMOTE_ADDR" || name == "REMOTE_PORT" ||
+         name == "LOCAL_ADDR" || name == "LOCAL_PORT";
+}
+
+// Response headers only the server may set.
+bool IsReservedHeader(const std::string& name) {
+  static const char* kReserved[] = {"Content-Length",    "Connection",
+                                    "Transfer-Encoding", "Keep-Alive",
+                                    "X-Request-ID",      "Content-Type"};
+  for (const char* r : kReserved) {
+    if (!CaseInsensitiveLess()(name, r) && !CaseInsensitiveLess()(r, name)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+void ToLibResponse(const HttpResponse& in, LibResponse& res) {
+  res.status = in.status;
+  for (const auto& [name, value] : in.headers) {
+    if (!IsReservedHeader(name)) res.set_header(name, value);
+  }
+  if (in.status == 204 || in.status == 304) {
+    res.body.clear();
+    return;
+  }
+  res.set_content(in.body, in.content_type);
+}
+
+std::string LibErrorMessage(int status) {
+  switch (status) {
+    case 400:
+      return "malformed request";
+    case 414:
+      return "request target too long";
+    case 416:
+      return "invalid Range header";
+    default:
+      return "request refused";
+  }
+}
+
+std::string Ms(std::chrono::milliseconds d) {
+  return std::to_string(d.count()) + " ms";
+}
+
+}  // namespace
+
+class HttpServer::Impl {
+ public:
+  Impl(ServerOptions options, metrics::Registry* registry,
+       const TokenStore* tokens, const Clock* clock);
+  ~Impl() { Stop(std::chrono::milliseconds(0)); }
+
+  void Route(std::string method, std::string pattern, RouteOptions options,
+             Handler handler);
+  StatusOr<int> Start();
+  void Stop(std::chrono::milliseconds drain);
+  int port() const { return port_; }
+
+ private:
+  class LibServer;
+  class WorkerQueue;
+  using ProcessFn = std::function<bool(httplib::Stream&, bool, bool&)>;
+
+  void Configure(httplib::Server& server);
+  // Connections.
+  bool AdmitConnection();  // on the accepting thread only
+  void RefuseConnection(int fd);
+  void ServeConnection(int fd, const ProcessFn& process);
+  bool ServeRequests(ConnIo& io, httplib::Stream& stream,
+                     const ProcessFn& process);  // true: linger on close
+  void ConnectionDone();
+  // Library hooks.
+  void OnHeadParsed(LibRequest& r);
+  bool Precheck(const LibRequest& r, LibResponse& res);
+  HandlerResult OnRequest(const LibRequest& r, LibResponse& res);
+  HandlerResult OnError(LibResponse& res);
+  void OnResponse(LibResponse& res);
+  void OnException(LibResponse& res, std::exception_ptr ep);
+
+  const ServerOptions options_;
+  std::unique_ptr<metrics::Registry> own_registry_;
+  Pipeline pipeline_;
+  std::unique_ptr<LibServer> lib_;
+  std::unique_ptr<LingerCloser> closer_;
+  std::thread listen_thread_;
+  const std::function<void(LibRequest&)> setup_;
+  int stop_fd_ = -1;  // an eventfd, readable once stopping
+  std::atomic<bool> started_{false};
+  std::atomic<bool> stopping_{false};
+  std::atomic<size_t> open_{0};     // admitted and not yet closed
+  std::atomic<size_t> waiting_{0};  // admitted, waiting for a worker
+  int port_ = 0;
+  std::mutex conns_mu_;
+  std::condition_variable conns_cv_;
+  std::set<int> active_fds_;  // being served; guarded by conns_mu_
+};
+
+class HttpServer::Impl::LibServer final : public httplib::Server {
+ public:
+  explicit LibServer(Impl* impl) : impl_(impl) {}
+  int listen_fd() const { return svr_sock_; }
+
+ private:
+  bool process_and_close_socket(socket_t sock) override {
+    if (t_refuse) {
+      impl_->RefuseConnection(sock);
+      return true;
+    }
+    impl_->ServeConnection(
+        sock, [this](httplib::Stream& strm, bool last, bool& closed) {
+          return process_request(strm, last, closed, impl_->setup_);
+        });
+    return true;
+  }
+
+  Impl* const impl_;
+};
+
+// The library's connection task queue: a fixed pool of worker threads.
+class HttpServer::Impl::WorkerQueue final : public httplib::TaskQueue {
+ public:
+  WorkerQueue(Impl* impl, size_t threads) : impl_(impl) {
+    for (size_t i = 0; i < std::max<size_t>(1, threads); ++i) {
+      threads_.emplace_back([this] { Loop(); });
+    }
+  }
+
+  void enqueue(std::function<void()> fn) override {
+    if (!impl_->AdmitConnection()) {
+      t_refuse = true;  // fn() -> process_and_close_socket -> refuse
+      fn();
+      t_refuse = false;
+      return;
+    }
+    {
+      std::lock_guard lock(mu_);
+      jobs_.push_back(std::move(fn));
+    }
+    cv_.notify_one();
+  }
+
+  void shutdown() override {
+    {
+      std::lock_guard lock(mu_);
+      shutdown_ = true;
+    }
+    cv_.notify_all();
+    for (auto& t : threads_) t.join();
+    threads_.clear();
+  }
+
+ private:
+  void Loop() {
+    for (;;) {
+      std::function<void()> job;
+      {
+        std::unique_lock lock(mu_);
+        cv_.wait(lock, [&] { return shutdown_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;  // shutting down, queue drained
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      job();
+    }
+  }
+
+  Impl* const impl_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> jobs_;
+  bool shutdown_ = false;
+  std::vector<std::thread> threads_;
+};
+
+HttpServer::Impl::Impl(ServerOptions options, metrics::Registry* registry,
+                       const TokenStore* tokens, const Clock* clock)
+    : options_(std::move(options)),
+      own_registry_(registry ? nullptr : new metrics::Registry()),
+      pipeline_(options_, registry ? registry : own_registry_.get(), tokens,
+                clock),
+      setup_([this](LibRequest& r) { OnHeadParsed(r); }) {}
+
+void HttpServer::Impl::Route(std::string method, std::string pattern,
+                             RouteOptions options, Handler handler) {
+  if (started_) throw std::logic_error("http: Route() after Start()");
+  Status status = pipeline_.router().Add(
+      {std::move(method), std::move(pattern), options, std::move(handler)});
+  if (!status.ok()) throw std::logic_error(status.ToString());
+}
+
+void HttpServer::Impl::Configure(httplib::Server& s) {
+  s.set_tcp_nodelay(true);
+  // Only SO_REUSEADDR: the library's default also sets SO_REUSEPORT, which
+  // would let a second iomd bind the same port and steal half the traffic.
+  s.set_socket_options([](socket_t fd) {
+    int yes = 1;
+    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
+  s.set_keep_alive_max_count(options_.keep_alive_max_count);
+  s.set_keep_alive_timeout(
+      std::max<time_t>(1, std::chrono::duration_cast<std::chrono::seconds>(
+                              options_.keep_alive_timeout)
+                              .count()));
+  s.set_read_timeout(options_.read_timeout);
+  s.set_write_timeout(options_.write_timeout);
+  s.set_pre_routing_handler([this](const LibRequest& r, LibResponse& res) {
+    return OnRequest(r, res);
+  });
+  s.set_expect_100_continue_handler(
+      [this](const LibRequest& r, LibResponse& res) {
+        return Precheck(r, res) ? 100 : res.status;
+      });
+  s.set_error_handler(httplib::Server::HandlerWithResponse(
+      [this](const LibRequest&, LibResponse& res) { return OnError(res); }));
+  s.set_post_routing_handler(
+      [this](const LibRequest&, LibResponse& res) { OnResponse(res); });
+  s.set_exception_handler(
+      [this](const LibRequest&, LibResponse& res, std::exception_ptr ep) {
+        OnException(res, ep);
+      });
+  s.new_task_queue = [this] {
+    return new WorkerQueue(this, options_.worker_threads);
+  };
+}
+
+StatusOr<int> HttpServer::Impl::Start() {
+  if (started_) return FailedPrecondition("http: already started");
+  lib_ = std::make_unique<LibServer>(this);
+  Configure(*lib_);
+  errno = 0;
+  int port =
+      options_.port == 0
+          ? lib_->bind_to_any_port(options_.host)
+          : (lib_->bind_to_port(options_.host, options_.port) ? options_.port
+                                                              : -1);
+  if (port <= 0) {
+    const int err = errno;
+    lib_.reset();
+    return Unavailable("http: cannot listen on " + options_.host + ":" +
+                       std::to_string(options_.port) + ": " +
+                       (err ? std::strerror(err) : "bind failed"));
+  }
+  // The library listens with a backlog of 5; a fleet reconnecting at once
+  // would see SYNs dropped. listen() again only raises the backlog.
+  ::listen(lib_->listen_fd(), options_.listen_backlog);
+  closer_ = std::make_unique<LingerCloser>(options_.linger_timeout,
+                                           options_.max_lingering);
+  stop_fd_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  listen_thread_ = std::thread([this] {
+    if (!lib_->listen_after_bind() && !stopping_) {
+      spdlog::error("http: accept loop failed: {}", std::strerror(errno));
+    }
+  });
+  // stop() is a no-op until the accept loop runs; wait for it.
+  for (int i = 0; i < 5000 && !lib_->is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  started_ = true;
+  port_ = port;
+  spdlog::info("http: listening on {}:{}", options_.host, port);
+  return port;
+}
+
+void HttpServer::Impl::Stop(std::chrono::milliseconds drain) {
+  if (!started_ || stopping_.exchange(true)) return;
+  uint64_t one = 1;
+  (void)!::write(stop_fd_, &one, sizeof(one));  // wakes keep-alive waits
+  lib_->stop();                                 // closes the listener
+  {
+    std::unique_lock lock(conns_mu_);
+    conns_cv_.wait_for(lock, drain, [&] { return open_ == 0; });
+    // Past the drain time: fail the I/O of whatever is still open, so
+    // requests blocked on a slow client end now.
+    for (int fd : active_fds_) ::shutdown(fd, SHUT_RDWR);
+  }
+  listen_thread_.join();  // the library joins the workers
+  closer_.reset();
+  ::close(stop_fd_);
+  spdlog::info("http: stopped");
+}
+
+bool HttpServer::Impl::AdmitConnection() {
+  if (stopping_ || open_.load() >= options_.max_connections) return false;
+  ++open_;
+  ++waiting_;
+  pipeline_.connections_gauge()->Inc();
+  pipeline_.connections_total()->Inc();
+  return true;
+}
+
+void HttpServer::Impl::RefuseConnection(int fd) {
+  const char* why = stopping_ ? "server is shutting down"
+                              : "too many connections; retry later";
+  pipeline_.CountConnectionRejected(stopping_ ? "shutting_down"
+                                              : "connection_limit");
+  const std::string id = GenerateRequestId();
+  const std::string body = ErrorBody(StatusCode::kUnavailable, why, id);
+  const std::string response =
+      "HTTP/1.1 503 Service Unavailable\r\n"
+      "Content-Type: application/json\r\n"
+      "Content-Length: " +
+      std::to_string(body.size()) +
+      "\r\n"
+      "Retry-After: " +
+      std::to_string(options_.retry_after_seconds) +
+      "\r\n"
+      "X-Request-ID: " +
+      id + "\r\nConnection: close\r\n\r\n" + body;
+  // Never block the accepting thread: what does not fit is dropped.
+  WriteNonBlocking(fd, response);
+  closer_->Close(fd);
+}
+
+void HttpServer::Impl::ConnectionDone() {
+  {
+    std::lock_guard lock(conns_mu_);
+    --open_;
+  }
+  pipeline_.connections_gauge()->Dec();
+  conns_cv_.notify_all();
+}
+
+void HttpServer::Impl::ServeConnection(int fd, const ProcessFn& process) {
+  --waiting_;
+  if (stopping_) {
+    RefuseConnection(fd);
+    ConnectionDone();
+    return;
+  }
+  int yes = 1;  // accepted sockets inherit it on Linux; be explicit anyway
+  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof(yes));
+  {
+    std::lock_guard lock(conns_mu_);
+    active_fds_.insert(fd);
+  }
+  ConnIo io(fd, options_.read_timeout, options_.write_timeout);
+  StreamAdapter stream(&io, options_.read_timeout, options_.write_timeout);
+  const bool linger = ServeRequests(io, stream, process);
+  {
+    std::lock_guard lock(conns_mu_);
+    active_fds_.erase(fd);
+  }
+  if (linger) {
+    closer_->Close(fd);
+  } else {
+    ::shutdown(fd, SHUT_RDWR);
+    ::close(fd);
+  }
+  ConnectionDone();
+}
+
+bool HttpServer::Impl::ServeRequests(ConnIo& io, httplib::Stream& stream,
+                                     const ProcessFn& process) {
+  using std::chrono::milliseconds;
+  const size_t max_requests =
+      std::max<size_t>(1, options_.keep_alive_max_count);
+  for (size_t n = 0; n < max_requests; ++n) {
+    // A new connection gets header_timeout for its first byte; an idle
+    // keep-alive one gives its worker up as soon as a connection waits.
+    const auto wait =
+        n == 0 ? options_.header_timeout : options_.keep_alive_timeout;
+    if (!io.WaitForRequest(wait, stop_fd_, milliseconds(100),
+                           [&] { return n > 0 && waiting_.load() > 0; })) {
+      return false;
+    }
+    RequestCtx ctx(&io);
+    ctx.state.start = Steady::now();
+    ctx.state.remote_addr = io.peer_ip();
+    const uint64_t in0 = io.bytes_read(), out0 = io.bytes_written();
+    io.BeginHead(ctx.state.start + options_.header_timeout,
+                 options_.max_header_bytes,
+                 options_.max_header_count + 2);  // + request + blank line
+    const bool last = n + 1 == max_requests || stopping_;
+    bool closed = false;
+    t_request = &ctx;
+    const bool ok = process(stream, last, closed);
+    t_request = nullptr;
+    if (ctx.state.responded) {
+      pipeline_.Finish(ctx.state, io.bytes_read() - in0,
+                       io.bytes_written() - out0);
+    }
+    if (ctx.state.unread_input) return true;
+    if (!ok || closed || last || ctx.state.close || stopping_) return false;
+  }
+  return false;
+}
+
+void HttpServer::Impl::OnHeadParsed(LibRequest& r) {
+  RequestCtx* ctx = t_request;
+  ctx->head_done = true;
+  ctx->io->BeginBody(Steady::now() + options_.body_timeout);
+  ctx->state.method = r.method;
+  ctx->state.request_id = ChooseRequestId(
+      r.has_header("X-Request-ID")
+          ? std::optional<std::string>(r.get_header_value("X-Request-ID"))
+          : std::nullopt);
+  r.ranges.clear();  // handlers answer whole bodies; no multi-range work
+}
+
+bool HttpServer::Impl::Precheck(const LibRequest& r, LibResponse& res) {
+  RequestCtx* ctx = t_request;
+  if (ctx->state.prechecked) return true;
+  HttpRequest& req = ctx->req;
+  req.method = r.method;
+  req.path = r.path;
+  req.target = r.target;
+  req.query.insert(r.params.begin(), r.params.end());
+  for (const auto& [name, value] : r.headers) {
+    if (!IsPseudoHeader(name)) req.headers.emplace(name, value);
+  }
+  req.remote_addr = ctx->io->peer_ip();
+  req.request_id = ctx->state.request_id;
+  auto rejected = pipeline_.Precheck(&ctx->state, &req);
+  if (!rejected) return true;
+  ToLibResponse(*rejected, res);
+  return false;
+}
+
+HandlerResult HttpServer::Impl::OnRequest(const LibRequest& r,
+                                          LibResponse& res) {
+  RequestCtx* ctx = t_request;
+  if (!Precheck(r, res)) return HandlerResult::Handled;
+  RequestState& st = ctx->state;
+  if (st.content_length > 0 &&
+      !ctx->io->ReadBody(st.content_length, &ctx->req.body)) {
+    st.close = st.unread_input = true;
+    const bool slow = ctx->io->failure() == ConnIo::Failure::kTimeout;
+    ToLibResponse(
+        slow ? pipeline_.Reject(&st, 408, StatusCode::kDeadlineExceeded,
+                                "request body not received within " +
+                                    Ms(options_.body_timeout),
+                                "body_timeout")
+             : pipeline_.Reject(&st, 400, StatusCode::kInvalidArgument,
+                                "connection ended inside the body",
+                                "incomplete_body"),
+        res);
+    return HandlerResult::Handled;
+  }
+  ToLibResponse(pipeline_.Dispatch(&st, &ctx->req), res);
+  return HandlerResult::Handled;
+}
+
+HandlerResult HttpServer::Impl::OnError(LibResponse& res) {
+  RequestCtx* ctx = t_request;
+  if (!ctx) return HandlerResult::Unhandled;
+  RequestState& st = ctx->state;
+  if (st.request_id.empty()) st.request_id = GenerateRequestId();
+  if (!ctx->head_done) {
+    // The library could not take the head; the rest of it is unread.
+    st.close = st.unread_input = true;
+    std::string message = LibErrorMessage(res.status), reason = "bad_request";
+    if (ctx->io->failure() == ConnIo::Failure::kTimeout) {
+      res.status = 408;
+      message =
+          "request head not received within " + Ms(options_.header_timeout);
+      reason = "header_timeout";
+    } else if (ctx->io->failure() == ConnIo::Failure::kTooLarge) {
+      res.status = 431;
+      message = "request head exceeds " +
+                std::to_string(options_.max_header_bytes) + " bytes or " +
+                std::to_string(options_.max_header_count) + " headers";
+      reason = "header_too_large";
+    }
+    res.set_content(pipeline_
+                        .Reject(&st, res.status, CodeForHttpStatus(res.status),
+                                message, reason)
+                        .body,
+                    "application/json");
+  } else if (res.body.empty()) {
+    // An error response without a body (a handler's bare 404): add one.
+    res.set_content(ErrorBody(CodeForHttpStatus(res.status),
+                              LibErrorMessage(res.status), st.request_id),
+                    "application/json");
+  }
+  return HandlerResult::Handled;
+}
+
+void HttpServer::Impl::OnResponse(LibResponse& res) {
+  RequestCtx* ctx = t_request;
+  if (!ctx) return;
+  RequestState& st = ctx->state;
+  if (st.request_id.empty()) st.request_id = GenerateRequestId();
+  res.headers.erase("X-Request-ID");
+  res.set_header("X-Request-ID", st.request_id);
+  if (stopping_) st.close = true;
+  if (st.close) {
+    res.headers.erase("Keep-Alive");
+    res.headers.erase("Connection");
+    res.set_header("Connection", "close");
+  }
+  if (NeedsRetryAfter(res.status) && !res.has_header("Retry-After")) {
+    res.set_header("Retry-After", std::to_string(options_.retry_after_seconds));
+  }
+  st.responded = true;
+  st.status = res.status;
+}
+
+void HttpServer::Impl::OnException(LibResponse& res, std::exception_ptr ep) {
+  RequestCtx* ctx = t_request;
+  std::string what = "unknown exception";
+  try {
+    std::rethrow_exception(ep);
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+  }
+  std::string id = ctx ? ctx->state.request_id : "";
+  spdlog::error("http request_id={} unhandled exception: {}", id, what);
+  if (ctx) ctx->state.close = ctx->state.unread_input = true;
+  res.status = 500;
+  res.set_content(ErrorBody(StatusCode::kInternal, "internal error", id),
+                  "application/json");
+}
+
+HttpServer::HttpServer(ServerOptions options, metrics::Registry* registry,
+                       const TokenStore* tokens, const Clock* clock)
+    : impl_(std::make_unique<Impl>(std::move(options), registry, tokens,
+                                   clock)) {}
+
+HttpServer::~HttpServer() = default;
+
+void HttpServer::Route(std::string method, std::string pattern,
+                       RouteOptions options, Handler handler) {
+  impl_->Route(std::move(method), std::move(pattern), options,
+               std::move(handler));
+}
+
+StatusOr<int> HttpServer::Start() { return impl_->Start(); }
+
+void HttpServer::Stop(std::chrono::milliseconds drain) { impl_->Stop(drain); }
+
+int HttpServer::port() const { return impl_->port(); }
+
+}  // namespace iom::http

@@ -1,0 +1,71 @@
+// ServerOptions: every limit of the HTTP server, with production defaults
+// (the operator-facing list for docs/operations.md; iomd maps its config
+// onto this struct).
+#ifndef IOM_SERVER_HTTP_SERVER_OPTIONS_H_
+#define IOM_SERVER_HTTP_SERVER_OPTIONS_H_
+
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+namespace iom::http {
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;  // 0 = any free port (Start() returns it)
+
+  // Connections. Each open connection is served by one worker thread for
+  // its lifetime; connections beyond worker_threads wait for a free worker
+  // (idle keep-alive connections give theirs up when someone waits).
+  // Beyond max_connections a canned 503 + Retry-After is written straight
+  // to the socket, with no request read.
+  size_t worker_threads = 32;
+  size_t max_connections = 128;
+  int listen_backlog = 512;  // the library's own backlog is 5
+
+  // Work. At most max_inflight heavy handlers run at once (0 = twice the
+  // hardware threads, at least 2); up to max_queued more wait at most
+  // queue_timeout for a slot; beyond that: 503 + Retry-After.
+  size_t max_inflight = 0;
+  size_t max_queued = 64;
+  std::chrono::milliseconds queue_timeout{10'000};
+  int retry_after_seconds = 2;  // on every 503 that lacks one
+
+  // Request size. Bodies need Content-Length (chunked gets 411).
+  size_t max_body_bytes = 32 * 1024 * 1024;  // routes may set lower caps
+  size_t max_header_count = 100;
+  size_t max_header_bytes = 16 * 1024;  // request line and all headers
+  size_t max_multipart_parts = 16;
+
+  // Time. header_timeout bounds the whole request head from its first byte
+  // (and the wait for the first request on a new connection): a client
+  // trickling a byte every few seconds is cut off after it (slowloris).
+  // body_timeout bounds the whole body; read/write_timeout each socket
+  // operation.
+  std::chrono::milliseconds header_timeout{10'000};
+  std::chrono::milliseconds body_timeout{60'000};
+  std::chrono::milliseconds read_timeout{10'000};
+  std::chrono::milliseconds write_timeout{10'000};
+
+  // Keep-alive (the library defaults, 5 requests, cost ~40 ms per request
+  // with Nagle; TCP_NODELAY is always on and not an option).
+  size_t keep_alive_max_count = 1000;
+  std::chrono::milliseconds keep_alive_timeout{10'000};
+
+  // Failed authentications allowed per remote address per minute (0 = no
+  // limit); beyond: 429 + Retry-After. At most auth_limiter_max_addresses
+  // addresses are tracked.
+  int auth_failures_per_minute = 10;
+  size_t auth_limiter_max_addresses = 10'000;
+
+  // Refused connections with unread input linger (input discarded) this
+  // long before close, so the client reads the response instead of a reset.
+  std::chrono::milliseconds linger_timeout{2'000};
+  size_t max_lingering = 256;
+
+  bool access_log = true;  // one spdlog info line per request
+};
+
+}  // namespace iom::http
+
+#endif  // IOM_SERVER_HTTP_SERVER_OPTIONS_H_
