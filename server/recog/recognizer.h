@@ -39,28 +39,34 @@
 
 namespace iom::recog {
 
-// Logistic fusion of global similarity and verified inliers.
+// Logistic fusion of global similarity and verified inliers. Defaults:
+// maximum-likelihood fit on 7,680 (query, registered object) pairs of the
+// COIL development set, all four variants
+// (iom-recog-bench --quick --calibrate; docs/recognition.md).
 struct ScoreModel {
-  double bias = -6.0;
-  double w_global = 4.0;
-  double w_inliers = 1.7;
+  double bias = -1.345;
+  double w_global = 1.989;
+  double w_inliers = 1.937;
 };
 
 struct RecognizerConfig {
   KeyConfig key;
   ImageLimits limits;
   ScoreModel score;
-  // Hit when the best fused score reaches this (calibrated: zero false
-  // accepts on the development set with a margin, docs/recognition.md).
-  double accept_threshold = 0.5;
+  // Hit when the best fused score reaches this. Calibrated as the lowest
+  // threshold with zero false accepts on the development set: an unknown
+  // object recalled as a known one costs more than a miss. Lower it to
+  // trade false accepts for recall (the sweep in docs/recognition.md).
+  double accept_threshold = 0.99;
   int shortlist_size = 16;  // stored views verified per query
   int max_candidates = 5;   // runners-up reported
   size_t hnsw_min_views = 50'000;
   // IsNovelView: at most this many key views per instance, and a view whose
   // fused score against an existing view of the instance reaches
-  // novelty_threshold adds nothing.
+  // novelty_threshold adds nothing (0.9999: about 90 shared inliers at
+  // similar colour, i.e. nearly the same viewpoint).
   int max_views_per_instance = 8;
-  double novelty_threshold = 0.97;
+  double novelty_threshold = 0.9999;
   // Verification.
   double match_ratio = 0.8;
   double reproj_threshold_px = 6.0;

@@ -10,9 +10,9 @@ struct VerifyConfig {
   double ratio = 0.8;             // Lowe's ratio test on the 2 nearest
   double reproj_threshold = 6.0;  // pixels, homography inlier threshold
   int min_matches = 8;            // fewer putative matches: no estimate
-  // Random pairs of cluttered frames reach 4-7 homography inliers (4 is
+  // Random pairs of cluttered frames reach 4-9 homography inliers (4 is
   // the minimal sample); fewer than this counts as none.
-  int min_inliers = 8;
+  int min_inliers = 10;
 };
 
 struct LocalMatch {

@@ -37,9 +37,9 @@ TEST(DescriptorIndexTest, ExactSearchRanksByInnerProduct) {
   EXPECT_FALSE(index.Remove(3));
   EXPECT_EQ(index.Search(std::vector<float>{0.8f, 0.6f}, 1)[0].label, 1u);
   // Replacing a label keeps one entry.
-  ASSERT_TRUE(index.Add(2, std::vector<float>{1, 0}).ok());
+  ASSERT_TRUE(index.Add(2, std::vector<float>{-1, 0}).ok());
   EXPECT_EQ(index.size(), 2u);
-  EXPECT_EQ(index.Search(std::vector<float>{1, 0}, 1)[0].label, 2u);
+  EXPECT_EQ(index.Search(std::vector<float>{-1, 0}, 1)[0].label, 2u);
 }
 
 TEST(DescriptorIndexTest, RejectsBadVectors) {
