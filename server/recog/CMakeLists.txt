@@ -29,6 +29,7 @@ iom_test(recog_test
     test/image_test.cc
     test/index_test.cc
     test/key_view_test.cc
+    test/onnx_test.cc
     test/recognizer_test.cc
     test/test_images.cc
   LIBS iom_recog ${OpenCV_LIBS} Threads::Threads
