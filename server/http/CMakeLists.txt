@@ -10,6 +10,7 @@ find_package(OpenSSL REQUIRED)
 
 add_library(iom_http
   auth.cc
+  connections.cc
   errors.cc
   http_server.cc
   limits.cc

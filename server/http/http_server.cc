@@ -1,11 +1,12 @@
 // The cpp-httplib glue. How the library (0.11.4) is bent into shape:
 //
-// - process_and_close_socket (virtual) is overridden, so this file owns the
-//   connection loop: one ConnIo per connection (deadlines, header budget,
-//   a read buffer that survives between pipelined requests), keep-alive
-//   waits that end on Stop(), the close decision after each request, and a
-//   lingering close when the client may still be sending. Each request is
-//   handed to the library's protected process_request() for parsing.
+// - process_and_close_socket (virtual) is overridden, so the connection
+//   loop is ours (connections.h): one ConnIo per connection (deadlines,
+//   header budget, a read buffer that survives between pipelined
+//   requests), keep-alive waits that end on Stop(), the close decision
+//   after each request, and a lingering close when the client may still be
+//   sending. Each request is handed to the library's protected
+//   process_request() for parsing, through a Stream over the ConnIo.
 // - The library's own parsing stops at the head: the pre-routing handler
 //   (run after the head, before the library would read a body) does the
 //   checks, reads the body itself from the ConnIo and calls the handler,
@@ -24,13 +25,9 @@
 #include "server/http/http_server.h"
 
 #include <httplib.h>
-#include <netinet/in.h>
-#include <netinet/tcp.h>
 #include <poll.h>
 #include <spdlog/spdlog.h>
-#include <sys/eventfd.h>
 #include <sys/socket.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
@@ -38,14 +35,13 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
-#include <set>
 #include <stdexcept>
 #include <thread>
 
+#include "server/http/connections.h"
 #include "server/http/errors.h"
 #include "server/http/pipeline.h"
 #include "server/http/request_id.h"
-#include "server/http/socket_io.h"
 
 namespace iom::http {
 namespace {
@@ -54,14 +50,6 @@ using Steady = std::chrono::steady_clock;
 using LibRequest = httplib::Request;
 using LibResponse = httplib::Response;
 using HandlerResult = httplib::Server::HandlerResponse;
-
-struct RequestCtx {
-  explicit RequestCtx(ConnIo* conn) : io(conn) {}
-  ConnIo* io;
-  RequestState state;
-  HttpRequest req;
-  bool head_done = false;  // the library parsed the head
-};
 
 thread_local RequestCtx* t_request = nullptr;
 // Set while the accepting thread refuses a connection over the limit.
@@ -168,16 +156,7 @@ class HttpServer::Impl {
  private:
   class LibServer;
   class WorkerQueue;
-  using ProcessFn = std::function<bool(httplib::Stream&, bool, bool&)>;
-
   void Configure(httplib::Server& server);
-  // Connections.
-  bool AdmitConnection();  // on the accepting thread only
-  void RefuseConnection(int fd);
-  void ServeConnection(int fd, const ProcessFn& process);
-  bool ServeRequests(ConnIo& io, httplib::Stream& stream,
-                     const ProcessFn& process);  // true: linger on close
-  void ConnectionDone();
   // Library hooks.
   void OnHeadParsed(LibRequest& r);
   bool Precheck(const LibRequest& r, LibResponse& res);
@@ -190,18 +169,11 @@ class HttpServer::Impl {
   std::unique_ptr<metrics::Registry> own_registry_;
   Pipeline pipeline_;
   std::unique_ptr<LibServer> lib_;
-  std::unique_ptr<LingerCloser> closer_;
+  std::unique_ptr<Connections> conns_;  // from Start() until Stop() ends
   std::thread listen_thread_;
   const std::function<void(LibRequest&)> setup_;
-  int stop_fd_ = -1;  // an eventfd, readable once stopping
   std::atomic<bool> started_{false};
-  std::atomic<bool> stopping_{false};
-  std::atomic<size_t> open_{0};     // admitted and not yet closed
-  std::atomic<size_t> waiting_{0};  // admitted, waiting for a worker
   int port_ = 0;
-  std::mutex conns_mu_;
-  std::condition_variable conns_cv_;
-  std::set<int> active_fds_;  // being served; guarded by conns_mu_
 };
 
 class HttpServer::Impl::LibServer final : public httplib::Server {
@@ -211,14 +183,19 @@ class HttpServer::Impl::LibServer final : public httplib::Server {
 
  private:
   bool process_and_close_socket(socket_t sock) override {
+    Connections& conns = *impl_->conns_;
     if (t_refuse) {
-      impl_->RefuseConnection(sock);
+      conns.Refuse(sock);
       return true;
     }
-    impl_->ServeConnection(
-        sock, [this](httplib::Stream& strm, bool last, bool& closed) {
-          return process_request(strm, last, closed, impl_->setup_);
-        });
+    conns.Serve(sock, [this](RequestCtx& ctx, bool last, bool* closed) {
+      StreamAdapter stream(ctx.io, impl_->options_.read_timeout,
+                           impl_->options_.write_timeout);
+      t_request = &ctx;
+      const bool ok = process_request(stream, last, *closed, impl_->setup_);
+      t_request = nullptr;
+      return ok;
+    });
     return true;
   }
 
@@ -235,7 +212,7 @@ class HttpServer::Impl::WorkerQueue final : public httplib::TaskQueue {
   }
 
   void enqueue(std::function<void()> fn) override {
-    if (!impl_->AdmitConnection()) {
+    if (!impl_->conns_->Admit()) {
       t_refuse = true;  // fn() -> process_and_close_socket -> refuse
       fn();
       t_refuse = false;
@@ -352,11 +329,9 @@ StatusOr<int> HttpServer::Impl::Start() {
   // The library listens with a backlog of 5; a fleet reconnecting at once
   // would see SYNs dropped. listen() again only raises the backlog.
   ::listen(lib_->listen_fd(), options_.listen_backlog);
-  closer_ = std::make_unique<LingerCloser>(options_.linger_timeout,
-                                           options_.max_lingering);
-  stop_fd_ = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+  conns_ = std::make_unique<Connections>(options_, &pipeline_);
   listen_thread_ = std::thread([this] {
-    if (!lib_->listen_after_bind() && !stopping_) {
+    if (!lib_->listen_after_bind() && !conns_->stopping()) {
       spdlog::error("http: accept loop failed: {}", std::strerror(errno));
     }
   });
@@ -371,127 +346,13 @@ StatusOr<int> HttpServer::Impl::Start() {
 }
 
 void HttpServer::Impl::Stop(std::chrono::milliseconds drain) {
-  if (!started_ || stopping_.exchange(true)) return;
-  uint64_t one = 1;
-  (void)!::write(stop_fd_, &one, sizeof(one));  // wakes keep-alive waits
-  lib_->stop();                                 // closes the listener
-  {
-    std::unique_lock lock(conns_mu_);
-    conns_cv_.wait_for(lock, drain, [&] { return open_ == 0; });
-    // Past the drain time: fail the I/O of whatever is still open, so
-    // requests blocked on a slow client end now.
-    for (int fd : active_fds_) ::shutdown(fd, SHUT_RDWR);
-  }
+  if (!started_ || !conns_ || conns_->stopping()) return;
+  conns_->BeginStop();
+  lib_->stop();  // closes the listener
+  conns_->Drain(drain);
   listen_thread_.join();  // the library joins the workers
-  closer_.reset();
-  ::close(stop_fd_);
+  conns_.reset();         // closes lingering sockets
   spdlog::info("http: stopped");
-}
-
-bool HttpServer::Impl::AdmitConnection() {
-  if (stopping_ || open_.load() >= options_.max_connections) return false;
-  ++open_;
-  ++waiting_;
-  pipeline_.connections_gauge()->Inc();
-  pipeline_.connections_total()->Inc();
-  return true;
-}
-
-void HttpServer::Impl::RefuseConnection(int fd) {
-  const char* why = stopping_ ? "server is shutting down"
-                              : "too many connections; retry later";
-  pipeline_.CountConnectionRejected(stopping_ ? "shutting_down"
-                                              : "connection_limit");
-  const std::string id = GenerateRequestId();
-  const std::string body = ErrorBody(StatusCode::kUnavailable, why, id);
-  const std::string response =
-      "HTTP/1.1 503 Service Unavailable\r\n"
-      "Content-Type: application/json\r\n"
-      "Content-Length: " +
-      std::to_string(body.size()) +
-      "\r\n"
-      "Retry-After: " +
-      std::to_string(options_.retry_after_seconds) +
-      "\r\n"
-      "X-Request-ID: " +
-      id + "\r\nConnection: close\r\n\r\n" + body;
-  // Never block the accepting thread: what does not fit is dropped.
-  WriteNonBlocking(fd, response);
-  closer_->Close(fd);
-}
-
-void HttpServer::Impl::ConnectionDone() {
-  {
-    std::lock_guard lock(conns_mu_);
-    --open_;
-  }
-  pipeline_.connections_gauge()->Dec();
-  conns_cv_.notify_all();
-}
-
-void HttpServer::Impl::ServeConnection(int fd, const ProcessFn& process) {
-  --waiting_;
-  if (stopping_) {
-    RefuseConnection(fd);
-    ConnectionDone();
-    return;
-  }
-  int yes = 1;  // accepted sockets inherit it on Linux; be explicit anyway
-  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof(yes));
-  {
-    std::lock_guard lock(conns_mu_);
-    active_fds_.insert(fd);
-  }
-  ConnIo io(fd, options_.read_timeout, options_.write_timeout);
-  StreamAdapter stream(&io, options_.read_timeout, options_.write_timeout);
-  const bool linger = ServeRequests(io, stream, process);
-  {
-    std::lock_guard lock(conns_mu_);
-    active_fds_.erase(fd);
-  }
-  if (linger) {
-    closer_->Close(fd);
-  } else {
-    ::shutdown(fd, SHUT_RDWR);
-    ::close(fd);
-  }
-  ConnectionDone();
-}
-
-bool HttpServer::Impl::ServeRequests(ConnIo& io, httplib::Stream& stream,
-                                     const ProcessFn& process) {
-  using std::chrono::milliseconds;
-  const size_t max_requests =
-      std::max<size_t>(1, options_.keep_alive_max_count);
-  for (size_t n = 0; n < max_requests; ++n) {
-    // A new connection gets header_timeout for its first byte; an idle
-    // keep-alive one gives its worker up as soon as a connection waits.
-    const auto wait =
-        n == 0 ? options_.header_timeout : options_.keep_alive_timeout;
-    if (!io.WaitForRequest(wait, stop_fd_, milliseconds(100),
-                           [&] { return n > 0 && waiting_.load() > 0; })) {
-      return false;
-    }
-    RequestCtx ctx(&io);
-    ctx.state.start = Steady::now();
-    ctx.state.remote_addr = io.peer_ip();
-    const uint64_t in0 = io.bytes_read(), out0 = io.bytes_written();
-    io.BeginHead(ctx.state.start + options_.header_timeout,
-                 options_.max_header_bytes,
-                 options_.max_header_count + 2);  // + request + blank line
-    const bool last = n + 1 == max_requests || stopping_;
-    bool closed = false;
-    t_request = &ctx;
-    const bool ok = process(stream, last, closed);
-    t_request = nullptr;
-    if (ctx.state.responded) {
-      pipeline_.Finish(ctx.state, io.bytes_read() - in0,
-                       io.bytes_written() - out0);
-    }
-    if (ctx.state.unread_input) return true;
-    if (!ok || closed || last || ctx.state.close || stopping_) return false;
-  }
-  return false;
 }
 
 void HttpServer::Impl::OnHeadParsed(LibRequest& r) {
@@ -588,10 +449,12 @@ void HttpServer::Impl::OnResponse(LibResponse& res) {
   RequestCtx* ctx = t_request;
   if (!ctx) return;
   RequestState& st = ctx->state;
+  // The head and body are written right after this hook returns.
+  ctx->io->BeginResponse(Steady::now() + options_.body_timeout);
   if (st.request_id.empty()) st.request_id = GenerateRequestId();
   res.headers.erase("X-Request-ID");
   res.set_header("X-Request-ID", st.request_id);
-  if (stopping_) st.close = true;
+  if (conns_->stopping()) st.close = true;
   if (st.close) {
     res.headers.erase("Keep-Alive");
     res.headers.erase("Connection");

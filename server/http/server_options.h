@@ -40,7 +40,8 @@ struct ServerOptions {
   // Time. header_timeout bounds the whole request head from its first byte
   // (and the wait for the first request on a new connection): a client
   // trickling a byte every few seconds is cut off after it (slowloris).
-  // body_timeout bounds the whole body; read/write_timeout each socket
+  // body_timeout bounds the whole request body, and the whole response
+  // (a client reading a byte now and then); read/write_timeout each socket
   // operation.
   std::chrono::milliseconds header_timeout{10'000};
   std::chrono::milliseconds body_timeout{60'000};

@@ -54,7 +54,8 @@ ConnIo::ConnIo(int fd, milliseconds read_timeout, milliseconds write_timeout)
       read_timeout_(read_timeout),
       write_timeout_(write_timeout),
       buf_(kReadBuffer),
-      deadline_(SteadyTime::max()) {
+      deadline_(SteadyTime::max()),
+      write_deadline_(SteadyTime::max()) {
   sockaddr_storage addr{};
   socklen_t len = sizeof(addr);
   if (::getpeername(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
@@ -90,6 +91,7 @@ void ConnIo::BeginHead(SteadyTime deadline, size_t max_bytes,
                        size_t max_lines) {
   in_head_ = true;
   deadline_ = deadline;
+  write_deadline_ = SteadyTime::max();
   head_bytes_left_ = max_bytes;
   head_lines_left_ = max_lines;
   failure_ = Failure::kNone;
@@ -100,18 +102,18 @@ void ConnIo::BeginBody(SteadyTime deadline) {
   deadline_ = deadline;
 }
 
-int ConnIo::PollTimeoutMs(milliseconds per_op) {
+int ConnIo::PollTimeoutMs(milliseconds per_op, SteadyTime deadline) {
   auto left =
-      deadline_ == SteadyTime::max()
+      deadline == SteadyTime::max()
           ? per_op
-          : std::chrono::duration_cast<milliseconds>(deadline_ - Steady::now());
+          : std::chrono::duration_cast<milliseconds>(deadline - Steady::now());
   return int(std::max<int64_t>(0, std::min(per_op, left).count()));
 }
 
 bool ConnIo::Fill() {
   if (eof_ || failure_ != Failure::kNone) return false;
   for (;;) {
-    int timeout = PollTimeoutMs(read_timeout_);
+    int timeout = PollTimeoutMs(read_timeout_, deadline_);
     int r = timeout > 0 ? PollOne(fd_, POLLIN, timeout) : 0;
     if (r == 0) {
       failure_ = Failure::kTimeout;
@@ -166,7 +168,7 @@ bool ConnIo::ReadBody(size_t n, std::string* out) {
   n -= take;
   while (n > 0) {
     if (failure_ != Failure::kNone || eof_) return false;
-    int timeout = PollTimeoutMs(read_timeout_);
+    int timeout = PollTimeoutMs(read_timeout_, deadline_);
     int r = timeout > 0 ? PollOne(fd_, POLLIN, timeout) : 0;
     if (r <= 0) {
       failure_ = r == 0 ? Failure::kTimeout : Failure::kError;
@@ -195,7 +197,8 @@ bool ConnIo::ReadBody(size_t n, std::string* out) {
 ssize_t ConnIo::Write(const char* buf, size_t n) {
   size_t done = 0;
   while (done < n) {
-    int r = PollOne(fd_, POLLOUT, int(write_timeout_.count()));
+    int timeout = PollTimeoutMs(write_timeout_, write_deadline_);
+    int r = timeout > 0 ? PollOne(fd_, POLLOUT, timeout) : 0;
     if (r <= 0) return -1;
     ssize_t sent = ::send(fd_, buf + done, n - done, MSG_NOSIGNAL);
     if (sent < 0 && (errno == EINTR || errno == EAGAIN)) continue;

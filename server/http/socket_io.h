@@ -57,6 +57,9 @@ class ConnIo {
   void BeginHead(SteadyTime deadline, size_t max_bytes, size_t max_lines);
   // The body must be read by `deadline`.
   void BeginBody(SteadyTime deadline);
+  // The response must be written by `deadline` (a client that reads a byte
+  // now and then must not hold a worker forever). Cleared by BeginHead().
+  void BeginResponse(SteadyTime deadline) { write_deadline_ = deadline; }
 
   // >0: bytes read; 0: the peer closed; -1: failure() says why.
   ssize_t Read(char* buf, size_t n);
@@ -80,7 +83,9 @@ class ConnIo {
 
  private:
   bool Fill();  // reads more into the buffer; false on EOF/failure
-  int PollTimeoutMs(std::chrono::milliseconds per_op);
+  // min(per_op, time left until `deadline`), never negative.
+  static int PollTimeoutMs(std::chrono::milliseconds per_op,
+                           SteadyTime deadline);
 
   const int fd_;
   const std::chrono::milliseconds read_timeout_, write_timeout_;
@@ -88,6 +93,7 @@ class ConnIo {
   size_t buf_pos_ = 0, buf_end_ = 0;
   bool in_head_ = false;
   SteadyTime deadline_;
+  SteadyTime write_deadline_;
   size_t head_bytes_left_ = 0, head_lines_left_ = 0;
   Failure failure_ = Failure::kNone;
   bool eof_ = false;
