@@ -21,6 +21,6 @@ add_executable(iom-sim-render render_tool.cc)
 target_link_libraries(iom-sim-render PRIVATE iom_sim_render CLI11::CLI11)
 
 iom_test(sim_render_test
-  SOURCES test/appearance_test.cc test/render_test.cc
-  LIBS iom_sim_render
+  SOURCES test/appearance_test.cc test/objects_test.cc test/render_test.cc
+  LIBS iom_sim_render Threads::Threads
   LABELS unit)

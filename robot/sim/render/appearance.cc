@@ -32,125 +32,24 @@ struct TaskSpec {
   double neutral;    // chance of a white/black/steel/wood body
 };
 
+using H = HandleStyle;
+
+// clang-format off
 constexpr std::array<TaskSpec, 11> kSpecs = {{
-    {TaskKind::kMicrowave,
-     "microwave",
-     {1.45, 1.9},
-     {0.02, 0.08},
-     4,
-     2,
-     12,
-     {0.66, 0.76},
-     Bit(HandleStyle::kBar) | Bit(HandleStyle::kRecessed) |
-         Bit(HandleStyle::kButton),
-     0.5},
-    {TaskKind::kDoor,
-     "door",
-     {0.42, 0.55},
-     {0.0, 0.01},
-     6,
-     0,
-     0,
-     {0.48, 0.56},
-     Bit(HandleStyle::kLever) | Bit(HandleStyle::kKnob) |
-         Bit(HandleStyle::kBar),
-     0.45},
-    {TaskKind::kBottle,
-     "bottle",
-     {0.3, 0.46},
-     {0.1, 0.3},
-     5,
-     0,
-     0,
-     {0.34, 0.55},
-     0,
-     0.15},
-    {TaskKind::kCabinet,
-     "cabinet",
-     {0.6, 1.35},
-     {0.0, 0.03},
-     3,
-     2,
-     5,
-     {0.2, 0.3},
-     Bit(HandleStyle::kBar) | Bit(HandleStyle::kKnob) |
-         Bit(HandleStyle::kRing) | Bit(HandleStyle::kRecessed),
-     0.45},
-    {TaskKind::kPen,
-     "pen",
-     {5.5, 7.5},
-     {0.3, 0.5},
-     3,
-     2,
-     6,
-     {0.27, 0.36},
-     0,
-     0.3},
-    {TaskKind::kPressureCooker,
-     "pressure-cooker",
-     {1.15, 1.5},
-     {0.08, 0.2},
-     2,
-     0,
-     0,
-     {0.2, 0.28},
-     Bit(HandleStyle::kBar) | Bit(HandleStyle::kKnob) | Bit(HandleStyle::kTBar),
-     0.6},
-    {TaskKind::kCoffeeMachine,
-     "coffee-machine",
-     {0.62, 0.95},
-     {0.02, 0.12},
-     3,
-     1,
-     6,
-     {0.26, 0.36},
-     Bit(HandleStyle::kKnob) | Bit(HandleStyle::kLever) |
-         Bit(HandleStyle::kButton),
-     0.5},
-    {TaskKind::kWindow,
-     "window",
-     {0.65, 1.5},
-     {0.0, 0.02},
-     3,
-     1,
-     4,
-     {0.45, 0.6},
-     Bit(HandleStyle::kLever) | Bit(HandleStyle::kTBar) |
-         Bit(HandleStyle::kKnob),
-     0.55},
-    {TaskKind::kLamp,
-     "lamp",
-     {0.5, 0.85},
-     {0.02, 0.1},
-     4,
-     0,
-     0,
-     {0.3, 0.5},
-     Bit(HandleStyle::kKnob) | Bit(HandleStyle::kButton),
-     0.25},
-    {TaskKind::kSafe,
-     "safe",
-     {0.75, 1.1},
-     {0.01, 0.05},
-     2,
-     9,
-     12,
-     {0.07, 0.12},
-     Bit(HandleStyle::kTBar) | Bit(HandleStyle::kLever) |
-         Bit(HandleStyle::kRing),
-     0.5},
-    {TaskKind::kGeneric,
-     "",
-     {0.7, 1.5},
-     {0.02, 0.1},
-     1,
-     0,
-     0,
-     {0.4, 0.6},
-     Bit(HandleStyle::kBar) | Bit(HandleStyle::kKnob) |
-         Bit(HandleStyle::kLever),
-     0.4},
+  // kind                    name               aspect        corner        var parts  split         handles                                                   neutral
+  {TaskKind::kMicrowave,     "microwave",       {1.45, 1.9},  {0.02, 0.08}, 4,  2, 12, {0.66, 0.76}, Bit(H::kBar) | Bit(H::kRecessed) | Bit(H::kButton),               0.5},
+  {TaskKind::kDoor,          "door",            {0.42, 0.55}, {0.0, 0.01},  6,  0, 0,  {0.48, 0.56}, Bit(H::kLever) | Bit(H::kKnob) | Bit(H::kBar),                   0.45},
+  {TaskKind::kBottle,        "bottle",          {0.3, 0.46},  {0.1, 0.3},   5,  0, 0,  {0.34, 0.55}, 0,                                                         0.15},
+  {TaskKind::kCabinet,       "cabinet",         {0.6, 1.35},  {0.0, 0.03},  3,  2, 5,  {0.2, 0.3},   Bit(H::kBar) | Bit(H::kKnob) | Bit(H::kRing) | Bit(H::kRecessed), 0.45},
+  {TaskKind::kPen,           "pen",             {4.5, 6.0},   {0.3, 0.5},   3,  2, 6,  {0.27, 0.36}, 0,                                                         0.3},
+  {TaskKind::kPressureCooker,"pressure-cooker", {1.15, 1.5},  {0.08, 0.2},  2,  0, 0,  {0.2, 0.28},  Bit(H::kBar) | Bit(H::kKnob) | Bit(H::kTBar),                    0.6},
+  {TaskKind::kCoffeeMachine, "coffee-machine",  {0.62, 0.95}, {0.02, 0.12}, 3,  1, 6,  {0.26, 0.36}, Bit(H::kKnob) | Bit(H::kLever) | Bit(H::kButton),                0.5},
+  {TaskKind::kWindow,        "window",          {0.65, 1.5},  {0.0, 0.02},  3,  1, 4,  {0.45, 0.6},  Bit(H::kLever) | Bit(H::kTBar) | Bit(H::kKnob),                  0.55},
+  {TaskKind::kLamp,          "lamp",            {0.5, 0.85},  {0.02, 0.1},  4,  0, 0,  {0.3, 0.5},   Bit(H::kKnob) | Bit(H::kButton),                                 0.25},
+  {TaskKind::kSafe,          "safe",            {0.75, 1.1},  {0.01, 0.05}, 2,  9, 12, {0.07, 0.12}, Bit(H::kTBar) | Bit(H::kLever) | Bit(H::kRing),                  0.5},
+  {TaskKind::kGeneric,       "",                {0.7, 1.5},   {0.02, 0.1},  1,  0, 0,  {0.4, 0.6},   Bit(H::kBar) | Bit(H::kKnob) | Bit(H::kLever),                   0.4},
 }};
+// clang-format on
 
 constexpr std::array<std::string_view, 10> kCatalog = {
     "microwave",       "door",           "bottle", "cabinet", "pen",
@@ -283,10 +182,13 @@ HandleStyle PickHandle(Rng& rng, uint32_t allowed) {
   }
 }
 
+// Brightness drift of up to `levels`, plus a level of tint per channel (a
+// larger per-channel drift would visibly shift the hue of greys).
 Color Jitter(Rng& rng, const Color& c, double levels) {
-  return Color(std::clamp(c[0] + rng.Symmetric(levels), 0.0, 255.0),
-               std::clamp(c[1] + rng.Symmetric(levels), 0.0, 255.0),
-               std::clamp(c[2] + rng.Symmetric(levels), 0.0, 255.0));
+  const double common = rng.Symmetric(levels);
+  return Color(std::clamp(c[0] + common + rng.Symmetric(1.0), 0.0, 255.0),
+               std::clamp(c[1] + common + rng.Symmetric(1.0), 0.0, 255.0),
+               std::clamp(c[2] + common + rng.Symmetric(1.0), 0.0, 255.0));
 }
 
 }  // namespace
@@ -352,7 +254,7 @@ Appearance LookAlike(const Appearance& base, uint64_t seed) {
   // fraction of a percent of tolerance, nothing a glance would notice.
   for (Color* c : {&a.body, &a.panel, &a.trim, &a.accent, &a.glass,
                    &a.label.ink, &a.label.background, &a.logo.color}) {
-    *c = Jitter(rng, *c, 4.0);
+    *c = Jitter(rng, *c, 3.0);
   }
   a.aspect *= 1.0 + rng.Symmetric(0.004);
   a.split += rng.Symmetric(0.003);

@@ -99,7 +99,8 @@ void MicrowaveDoor(Painter& p, const Appearance& a, const cv::Rect2d& door,
               {win.x + 0.3, win.y}},
          Mix(a.glass, kWhite, 0.25));
   DrawLabel(p, a.label,
-            {door.x + 0.06, door.br().y - 0.17, door.width - 0.3, 0.15}, false);
+            {door.x + 0.06, door.br().y - 0.17, door.width - 0.3, 0.15},
+            a.panel);
   DrawLogo(p, a.logo, {door.x + 0.12, door.y + 0.04}, 0.06, a.panel);
   const cv::Point2d grip(door.br().x - 0.1, door.y + door.height / 2);
   if (a.handle == HandleStyle::kBar || a.handle == HandleStyle::kRecessed) {
@@ -197,8 +198,7 @@ void DrawCabinet(Painter& p, const Appearance& a, const RenderState& s) {
     CabinetDrawer(q, a, top, 0, s, true);
     DrawLabel(q, a.label,
               {top.x + 0.02, top.y + 0.1 * top.height, top.width * 0.35,
-               top.height * 0.5},
-              true);
+               top.height * 0.5});
   });
   DrawLogo(p, a.logo, {w - 0.08, 0.97}, 0.05, Shade(a.trim, 0.6));
   DrawMarks(p, a);
@@ -242,8 +242,8 @@ void SafeDoorFront(Painter& p, const Appearance& a, const cv::Rect2d& door,
     DrawHandle(p, a.handle, h, 0.3 * a.handle_size, false, a.accent,
                s.released ? 45.0 : 0.0);
   }
-  DrawLabel(p, a.label, {door.x + 0.08, door.y + 0.05, door.width - 0.16, 0.11},
-            true);
+  DrawLabel(p, a.label,
+            {door.x + 0.08, door.y + 0.05, door.width - 0.16, 0.11});
   DrawLogo(p, a.logo, {door.br().x - 0.1, door.br().y - 0.1}, 0.08, a.panel);
   DrawMarks(p, a);
 }
@@ -324,7 +324,7 @@ void DrawCoffeeMachine(Painter& p, const Appearance& a, const RenderState& s) {
            s.light_on ? Color(90, 255, 90) : Color(30, 60, 30));
   DrawLabel(p, a.label,
             {front.x + front.width * 0.45, 0.05, front.width * 0.35, 0.1},
-            false);
+            a.body);
   DrawLogo(p, a.logo, {recess.x + recess.width / 2, recess.br().y - 0.1}, 0.12,
            Shade(a.trim, 0.35));
   DrawMarks(p, a);
@@ -342,8 +342,7 @@ void DrawGeneric(Painter& p, const Appearance& a, const RenderState& s) {
         q.Fill(RectPoly(panel, 0.03),
                Surface{a.panel, a.panel_texture, Shading::kFlat},
                a.detail_seed);
-        DrawLabel(q, a.label, {panel.x, panel.y + 0.05, panel.width, 0.2},
-                  true);
+        DrawLabel(q, a.label, {panel.x, panel.y + 0.05, panel.width, 0.2});
         DrawLogo(q, a.logo, {panel.x + panel.width / 2, panel.y + 0.5}, 0.2,
                  a.panel);
         const double hx = a.hinge_left ? panel.br().x - 0.08 : panel.x + 0.08;

@@ -79,8 +79,7 @@ void DoorLeaf(Painter& p, const Appearance& a, const cv::Rect2d& leaf,
   DoorPanels(p, a, leaf);
   p.Rect({leaf.x, leaf.br().y - 0.09, leaf.width, 0.09}, a.trim);  // kick plate
   // A sign at eye level: room name or number plaque.
-  DrawLabel(p, a.label, {leaf.x + 0.1, leaf.y + 0.16, leaf.width - 0.2, 0.12},
-            true);
+  DrawLabel(p, a.label, {leaf.x + 0.1, leaf.y + 0.16, leaf.width - 0.2, 0.12});
   DrawLogo(p, a.logo, {leaf.x + leaf.width * a.logo.pos.x, leaf.y + 0.36}, 0.07,
            a.body);
   const double hx = a.hinge_left ? leaf.br().x - 0.07 : leaf.x + 0.07;
@@ -216,7 +215,7 @@ void DrawWindow(Painter& p, const Appearance& a, const RenderState& s) {
         [&](Painter& q) { Sash(q, a, moving, s.open > 0, hinge_left, &s); });
   }
   p.Rect({-0.05, 0.97, w + 0.1, 0.06}, a.trim, 0.01);  // sill
-  DrawLabel(p, a.label, {0.1 * w, 0.975, 0.8 * w, 0.05}, false);
+  DrawLabel(p, a.label, {0.1 * w, 0.975, 0.8 * w, 0.05}, a.trim);
   DrawLogo(p, a.logo, {opening.x + 0.08, opening.br().y - 0.08}, 0.08, a.body);
   if (curtains) {  // fabric on both sides, with folds
     for (double x0 : {-0.16, w - 0.12}) {

@@ -108,7 +108,7 @@ void DrawBottle(Painter& p, const Appearance& a, const RenderState& s) {
   DrawLabel(p, a.label,
             {band.x + 0.03, band.y + band.height * 0.3, band.width - 0.06,
              band.height * 0.4},
-            false);
+            Mix(a.label.background, kWhite, 0.15));
   DrawLogo(p, a.logo, {cx, band.y + band.height * 0.15}, 0.6 * band.width * 0.3,
            a.label.background);
   // Unscrewed but seated, the cap rides a hairline higher (the narrow gap).
@@ -120,42 +120,50 @@ void DrawBottle(Painter& p, const Appearance& a, const RenderState& s) {
 void DrawPen(Painter& p, const Appearance& a, const RenderState& s) {
   const double len = a.aspect, cap_len = a.split * len;
   const double end = a.body_variant == 2 ? len - 0.35 : len;
-  if (a.body_variant == 2) {
-    p.Fill(RectPoly({end - 0.1, 0.28, 0.45, 0.44}, 0.1),
+  // Pulling the cap off parts the two halves about the pen's centre, so a
+  // pen that fills the frame keeps both halves in view.
+  const double travel = s.lift * (cap_len + 0.15);
+  const double bx = travel / 2, cx = -travel / 2;
+  if (a.body_variant == 2) {  // the click button
+    p.Fill(RectPoly({bx + end - 0.1, 0.28, 0.45, 0.44}, 0.1),
            Surface{a.accent, {}, Shading::kTube}, 0);
   }
-  p.Fill(RectPoly({cap_len * 0.5, 0.04, end - cap_len * 0.5, 0.92}, 0.4),
+  p.Fill(RectPoly({bx + 0.5, 0.04, end - 0.5, 0.92}, 0.4),
          Surface{a.body, a.body_texture, Shading::kTube}, a.detail_seed);
   if (a.body_variant == 1) {  // hexagonal barrel facets
-    for (double y : {0.33, 0.67})
-      p.Line({cap_len, y}, {end - 0.3, y}, 0.012, Shade(a.body, 0.7));
+    for (double y : {0.33, 0.67}) {
+      p.Line({bx + cap_len, y}, {bx + end - 0.3, y}, 0.012, Shade(a.body, 0.7));
+    }
   }
-  // Grip rings and writing tip, revealed as the cap comes off.
+  // Grip rings and writing tip, hidden under the cap until it comes off.
+  const double ring_step = (cap_len - 0.7) / std::max(1, a.part_count);
   for (int i = 0; i < a.part_count; ++i) {
-    const double x = cap_len - 0.25 - i * 0.22;
-    p.Rect({x, 0.1, 0.1, 0.8}, Shade(a.trim, 0.5), 0.04);
+    p.Rect({bx + 0.55 + (i + 0.5) * ring_step - 0.04, 0.1, 0.08, 0.8},
+           Shade(a.trim, 0.5), 0.03);
   }
-  p.Fill(Poly{{0.35, 0.2}, {0.35, 0.8}, {-0.35, 0.55}, {-0.35, 0.45}},
+  p.Fill(Poly{{bx + 0.55, 0.2},
+              {bx + 0.55, 0.8},
+              {bx + 0.12, 0.56},
+              {bx + 0.12, 0.44}},
          Surface{Color(185, 185, 190), {}, Shading::kTube}, 0);
-  p.Line({-0.35, 0.5}, {-0.55, 0.5}, 0.05, Color(40, 40, 40));
-  const cv::Rect2d print(cap_len + 0.4, 0.2, (end - cap_len) * 0.6, 0.6);
+  p.Line({bx + 0.12, 0.5}, {bx, 0.5}, 0.05, Color(40, 40, 40));
+  const cv::Rect2d print(bx + cap_len + 0.4, 0.2, (end - cap_len) * 0.6, 0.6);
+  const Color ink = InkOn(a.label, a.body);
   p.Text(a.label.brand, {print.x, print.y, print.width * 0.6, print.height},
-         a.label.font, a.label.ink);
+         a.label.font, ink);
   p.Text(a.label.model,
          {print.x + print.width * 0.65, 0.3, print.width * 0.35, 0.4},
-         cv::FONT_HERSHEY_SIMPLEX, a.label.ink);
-  // The cap, pulled off to the left when lifted.
-  const double x0 = -s.lift * (cap_len + 0.8);
-  p.Fill(RectPoly({x0 - 0.1, 0.0, cap_len + 0.1, 1.0}, 0.45),
+         cv::FONT_HERSHEY_SIMPLEX, ink);
+  p.Fill(RectPoly({cx - 0.1, 0.0, cap_len + 0.1, 1.0}, 0.45),
          Surface{a.accent, a.panel_texture, Shading::kTube}, a.detail_seed + 3);
-  p.Rect({x0 + cap_len - 0.18, 0.0, 0.18, 1.0}, Shade(a.trim, 1.1), 0.03);
-  DrawLogo(p, a.logo, {x0 + cap_len * 0.35, 0.5}, 0.55, a.accent);
+  p.Rect({cx + cap_len - 0.18, 0.0, 0.18, 1.0}, Shade(a.trim, 1.1), 0.03);
+  DrawLogo(p, a.logo, {cx + cap_len * 0.35, 0.5}, 0.55, a.accent);
+  // The clip travels round the cap as it turns; on the far side it hides.
   const double phi = 2 * kPi * s.turn;
-  if (std::sin(phi) > -0.15 ||
-      std::cos(phi) > 0.5) {  // the clip, on the near side
+  if (std::sin(phi) > -0.15 || std::cos(phi) > 0.5) {
     const double y = 0.5 - 0.58 * std::cos(phi);
     const double w = 0.08 + 0.14 * std::fabs(std::sin(phi));
-    p.Fill(RectPoly({x0 + cap_len * 0.15, y - w / 2, cap_len * 0.72, w}, w / 2),
+    p.Fill(RectPoly({cx + cap_len * 0.15, y - w / 2, cap_len * 0.72, w}, w / 2),
            Surface{a.trim, {}, Shading::kTopLight}, 0);
   }
   DrawMarks(p, a);
@@ -179,40 +187,50 @@ void DrawPressureCooker(Painter& p, const Appearance& a, const RenderState& s) {
   p.Rect({pot.x, pot_top, pot.width, 0.03}, Shade(a.body, 0.75));
   p.Circle({cx, pot_top + 0.015}, 0.012, a.logo.color);  // fixed alignment mark
   DrawLabel(p, a.label,
-            {pot.x + 0.08, pot.y + 0.12, pot.width - 0.16, pot.height * 0.45},
-            true);
-  // The lid: rim, dome, turning handle, valve.
+            {pot.x + 0.08, pot.y + 0.12, pot.width - 0.16, pot.height * 0.45});
+  // The lid: dome, rim, turning handle, valve.
   const double lift = s.lift * 0.32;
-  if (lift > 0.01)
+  if (lift > 0.01) {
     p.Fill(EllipsePoly({cx, pot_top}, {pot.width / 2, 0.04}),
            Color(30, 30, 32));
-  const double rim = pot_top - lift;
+  }
+  const double rim = pot_top - lift, dome = a.split * 0.8;
   const Surface lid{a.panel, {}, Shading::kCylinder};
-  p.Fill(EllipsePoly({cx, rim}, {pot.width * 0.52, a.split}), lid, 0);
+  Poly cap = EllipsePoly({cx, rim}, {pot.width * 0.5, dome}, 0, 48);
+  cap.erase(cap.begin() + 1, cap.begin() + 24);  // the upper half only
+  p.Fill(cap, lid, 0);
   p.Fill(RectPoly({pot.x - 0.03 * w, rim - 0.04, pot.width + 0.06 * w, 0.05},
                   0.02),
-         lid, 0);
+         Surface{Shade(a.panel, 0.85), {}, Shading::kCylinder}, 0);
+  // The lid turns about its axis: rim marks and handle travel round it,
+  // shifting sideways and (seen from slightly above) up as they recede.
   const double phi = 2 * kPi * s.turn;
-  if (std::cos(phi) > 0.1) {
-    p.Fill(Poly{{cx + pot.width * 0.5 * std::sin(phi) - 0.02, rim - 0.045},
-                {cx + pot.width * 0.5 * std::sin(phi) + 0.02, rim - 0.045},
-                {cx + pot.width * 0.5 * std::sin(phi), rim - 0.01}},
-           a.logo.color);
+  for (int k = 0; k < 4; ++k) {
+    const double m = phi + k * kPi / 2 + 0.4;
+    if (std::cos(m) < 0.15) continue;
+    const double x = cx + pot.width * 0.5 * std::sin(m);
+    p.Fill(
+        Poly{{x - 0.02, rim - 0.04}, {x + 0.02, rim - 0.04}, {x, rim - 0.005}},
+        k == 0 ? a.logo.color : Shade(a.panel, 0.6));
   }
-  DrawLogo(p, a.logo, {cx - 0.22 * w, rim - 0.45 * a.split}, 0.1, a.panel);
-  const cv::Point2d hub(cx, rim - a.split + 0.02);
-  const cv::Point2d arm(0.4 * w * std::cos(phi),
-                        -0.25 * 0.4 * w * std::sin(phi));
-  const Color grip =
-      a.handle == HandleStyle::kBar ? a.accent : Shade(a.trim, 0.5);
-  p.Line(hub - arm * 0.3, hub + arm, 0.08 * a.handle_size, grip);
-  p.Circle(hub + arm, 0.05, Shade(grip, 1.4));
-  if (a.handle != HandleStyle::kBar) {
-    DrawHandle(p, a.handle, hub, 0.25, false, a.accent, s.turn * 360.0);
+  DrawLogo(p, a.logo, {cx - 0.2 * w, rim - 0.45 * dome}, 0.1, a.panel);
+  const cv::Point2d hub(cx, rim - dome);
+  const double reach = a.body_variant == 0 ? 0.62 * w : 0.28 * w;
+  const cv::Point2d end(cx + reach * std::cos(phi),
+                        rim - 0.09 - 0.3 * reach * std::sin(phi) -
+                            (a.body_variant == 0 ? 0 : dome));
+  const Color grip = Shade(a.accent, 0.8);
+  p.Fill(RectPoly({hub.x - 0.07, hub.y - 0.05, 0.14, 0.07}, 0.02),
+         Shade(a.trim, 0.8));
+  p.Line(hub + cv::Point2d(0, -0.03), end, 0.085 * a.handle_size, grip);
+  if (a.body_variant != 0) {
+    p.Line(hub + cv::Point2d(0, -0.03), hub * 2 - end + cv::Point2d(0, -0.06),
+           0.085 * a.handle_size, grip);
   }
+  p.Circle(end, 0.045 * a.handle_size, Shade(grip, 1.3));
   const double valve = s.released ? 0.05 : 0.0;
   p.Fill(
-      RectPoly({cx + 0.12 * w, hub.y - 0.06 - valve, 0.06, 0.07 + valve}, 0.01),
+      RectPoly({cx + 0.1 * w, hub.y + 0.02 - valve, 0.06, 0.07 + valve}, 0.01),
       Surface{a.trim, {}, Shading::kCylinder}, 0);
   DrawMarks(p, a);
 }
@@ -270,7 +288,7 @@ void DrawLamp(Painter& p, const Appearance& a, const RenderState& s) {
   p.Rect({0, shade_h - 0.025, w, 0.025}, Shade(a.trim, 0.9));
   DrawLogo(p, a.logo, {cx + 0.15 * w * (a.logo.pos.x - 0.5), shade_h * 0.55},
            0.12, cloth);
-  DrawLabel(p, a.label, {cx - 0.2 * w, 0.87, 0.25 * w, 0.06}, true);
+  DrawLabel(p, a.label, {cx - 0.2 * w, 0.87, 0.25 * w, 0.06});
   DrawMarks(p, a);
 }
 

@@ -27,6 +27,13 @@ cv::Rect BoundsPx(const std::vector<cv::Point>& pts) {
   return {x0 / s - 1, y0 / s - 1, (x1 - x0) / s + 3, (y1 - y0) / s + 3};
 }
 
+// True for RectPoly's output without rounding: corners tl, tr, br, bl.
+bool IsUprightRect(const Poly& p) {
+  return p.size() == 4 && p[0].y == p[1].y && p[1].x == p[2].x &&
+         p[2].y == p[3].y && p[3].x == p[0].x && p[0].x < p[1].x &&
+         p[0].y < p[3].y;
+}
+
 }  // namespace
 
 Color Hsv(double hue_deg, double saturation, double value) {
@@ -165,6 +172,10 @@ void Painter::Fill(const Poly& poly, const Surface& surface, uint64_t seed) {
     Fill(poly, surface.color);
     return;
   }
+  if (IsUprightRect(poly)) {
+    FillRect(poly, surface, seed);
+    return;
+  }
   std::vector<cv::Point> pts = Fixed(poly);
   const cv::Rect roi =
       BoundsPx(pts) & cv::Rect(0, 0, image_->cols, image_->rows);
@@ -192,6 +203,27 @@ void Painter::Fill(const Poly& poly, const Surface& surface, uint64_t seed) {
     cv::Mat m = (*mask_)(roi);
     cv::max(m, alpha, m);
   }
+}
+
+void Painter::FillRect(const Poly& rect, const Surface& surface,
+                       uint64_t seed) {
+  // Upright rectangles (walls, floors, box fronts, label bands) are painted
+  // in place: no tile, no coverage mask, no blend. Their edges snap to whole
+  // pixels, which the warp and camera blur make invisible.
+  const cv::Point2d tl = ToPixel(rect[0]), br = ToPixel(rect[2]);
+  const cv::Point a(static_cast<int>(std::lround(tl.x)),
+                    static_cast<int>(std::lround(tl.y)));
+  const cv::Point b(static_cast<int>(std::lround(br.x)),
+                    static_cast<int>(std::lround(br.y)));
+  const cv::Rect roi =
+      cv::Rect(a, b) & cv::Rect(0, 0, image_->cols, image_->rows);
+  if (roi.empty()) return;
+  Touch(roi);
+  cv::Mat tile = (*image_)(roi);
+  tile.setTo(surface.color);
+  DrawPattern(tile, tl - cv::Point2d(roi.tl()), unit_, surface.texture, seed);
+  ApplyShading(tile, surface.shading);
+  if (mask_ != nullptr) (*mask_)(roi).setTo(255);
 }
 
 void Painter::Outline(const Poly& poly, double width, const Color& c,

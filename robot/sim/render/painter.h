@@ -94,6 +94,7 @@ class Painter {
 
  private:
   std::vector<cv::Point> Fixed(const Poly& poly) const;
+  void FillRect(const Poly& rect, const Surface& surface, uint64_t seed);
   void Touch(const cv::Rect& r);
 
   cv::Mat* image_;

@@ -125,8 +125,13 @@ void DrawHandle(Painter& p, HandleStyle style, cv::Point2d centre, double size,
   }
 }
 
+Color InkOn(const Label& label, const Color& surface) {
+  return std::fabs(Luma(label.ink) - Luma(surface)) > 60 ? label.ink
+                                                         : ContrastInk(surface);
+}
+
 void DrawLabel(Painter& p, const Label& label, const cv::Rect2d& area,
-               bool ground) {
+               std::optional<Color> printed_on) {
   const double w = std::min(area.width, area.width * 0.8 * label.size);
   const double h = std::min(area.height, area.height * 0.8 * label.size);
   const double cx = std::clamp(area.x + label.pos.x * area.width,
@@ -134,13 +139,14 @@ void DrawLabel(Painter& p, const Label& label, const cv::Rect2d& area,
   const double cy = std::clamp(area.y + label.pos.y * area.height,
                                area.y + h / 2, area.br().y - h / 2);
   const cv::Rect2d box(cx - w / 2, cy - h / 2, w, h);
-  if (ground) p.Rect(box, label.background, 0.08 * std::min(w, h));
+  if (!printed_on) p.Rect(box, label.background, 0.08 * std::min(w, h));
+  const Color ink = InkOn(label, printed_on.value_or(label.background));
   const double pad = 0.06 * std::min(w, h);
   p.Text(label.brand, {box.x + pad, box.y + pad, w - 2 * pad, h * 0.58 - pad},
-         label.font, label.ink);
+         label.font, ink);
   p.Text(label.model,
          {box.x + w * 0.2, box.y + h * 0.64, w * 0.6, h * 0.28 - pad},
-         cv::FONT_HERSHEY_SIMPLEX, label.ink);
+         cv::FONT_HERSHEY_SIMPLEX, ink);
 }
 
 void DrawLogo(Painter& p, const Logo& logo, cv::Point2d c, double size,

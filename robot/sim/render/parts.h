@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "robot/sim/render/appearance.h"
 #include "robot/sim/render/painter.h"
@@ -22,9 +23,14 @@ void DrawHandle(Painter& p, HandleStyle style, cv::Point2d centre, double size,
                 bool vertical, const Color& color, double turn_deg = 0.0);
 
 // Brand over model line inside `area`, placed by label.pos and label.size.
-// With `ground`, the label's own background is printed first.
+// Without `printed_on` the label is a plate or sticker with its own ground;
+// with it, the text is printed straight onto a surface of that colour, in
+// the label's ink unless that would not read on it.
 void DrawLabel(Painter& p, const Label& label, const cv::Rect2d& area,
-               bool ground);
+               std::optional<Color> printed_on = std::nullopt);
+
+// The label's ink, or a contrasting one where it would vanish on `surface`.
+Color InkOn(const Label& label, const Color& surface);
 
 // The logo inside a square of side `size` centred at `centre`; `ground` is
 // the colour it is printed on (cut-outs are drawn in it).

@@ -18,6 +18,7 @@ constexpr double kPi = std::numbers::pi;
 struct Frame {
   cv::Point2d anchor;
   double ca, sa;
+  int line;  // cv::LINE_AA, or LINE_8 when elements are many and small
   cv::Point2d ToTile(double u, double v) const {
     return anchor + cv::Point2d(u * ca - v * sa, u * sa + v * ca);
   }
@@ -45,7 +46,7 @@ void Quad(cv::Mat& tile, const Frame& f, double u0, double v0, double u1,
           double v1, const Color& c) {
   const cv::Point pts[4] = {Px(f.ToTile(u0, v0)), Px(f.ToTile(u1, v0)),
                             Px(f.ToTile(u1, v1)), Px(f.ToTile(u0, v1))};
-  cv::fillConvexPoly(tile, pts, 4, c, cv::LINE_AA, 4);
+  cv::fillConvexPoly(tile, pts, 4, c, f.line, 4);
 }
 
 int Thick(double px) { return std::max(1, static_cast<int>(std::lround(px))); }
@@ -103,7 +104,7 @@ void DrawCurves(cv::Mat& tile, const Frame& f, double p, Pattern kind,
                                                    rng.Uniform(0.0, 0.5))
                                              : c;
     cv::polylines(tile, std::vector<std::vector<cv::Point>>{line}, false, ink,
-                  Thick(width), cv::LINE_AA, 4);
+                  Thick(width), f.line, 4);
   }
 }
 
@@ -120,29 +121,29 @@ void DrawDots(cv::Mat& tile, const Frame& f, double p, const Color& c,
                                rng.Symmetric(0.08 * p));
       cv::circle(tile, Px(f.ToTile(u, v) + jitter),
                  static_cast<int>(std::lround(0.24 * p * 16)), c, cv::FILLED,
-                 cv::LINE_AA, 4);
+                 f.line, 4);
     }
   }
 }
 
-void DrawSpeckle(cv::Mat& tile, double p, const Color& c, Rng& rng) {
+void DrawSpeckle(cv::Mat& tile, double p, const Color& c, Rng& rng, int line) {
   const cv::Vec3b base = tile.at<cv::Vec3b>(0, 0);
-  const double count = std::min(4000.0, 1.6 * tile.total() / (p * p));
+  const double count = std::min(2000.0, 1.6 * tile.total() / (p * p));
   for (int i = 0; i < static_cast<int>(count); ++i) {
     const cv::Point2d at(rng.Uniform(0, tile.cols), rng.Uniform(0, tile.rows));
     const double r = rng.Uniform(0.08, 0.3) * p;
     cv::circle(tile, Px(at), static_cast<int>(std::lround(r * 16)),
                Mix(c, Color(base[0], base[1], base[2]), rng.Uniform(0, 0.6)),
-               cv::FILLED, cv::LINE_AA, 4);
+               cv::FILLED, line, 4);
   }
 }
 
-void DrawRings(cv::Mat& tile, double p, const Color& c) {
+void DrawRings(cv::Mat& tile, double p, const Color& c, int line) {
   const cv::Point2d centre(tile.cols / 2.0, tile.rows / 2.0);
   const double reach = std::hypot(tile.cols, tile.rows) / 2.0;
   for (double r = p / 2; r < reach; r += p) {
     cv::circle(tile, Px(centre), static_cast<int>(std::lround(r * 16)), c,
-               Thick(0.2 * p), cv::LINE_AA, 4);
+               Thick(0.2 * p), line, 4);
   }
 }
 
@@ -151,10 +152,14 @@ void DrawRings(cv::Mat& tile, double p, const Color& c) {
 void DrawPattern(cv::Mat& tile, cv::Point2d anchor_px, double unit_px,
                  const Texture& texture, uint64_t seed) {
   if (texture.pattern == Pattern::kPlain || tile.empty()) return;
-  // A period under 3 px would alias into noise; over the tile it is moot.
-  const double p = std::max(3.0, texture.scale * unit_px);
+  // A period under 4 px would alias into noise.
+  const double p = std::max(4.0, texture.scale * unit_px);
   const double a = texture.angle_deg * kPi / 180.0;
-  const Frame f{anchor_px, std::cos(a), std::sin(a)};
+  // Anti-aliasing costs several times more per element; once elements are
+  // many and small, the warp and camera blur smooth their edges anyway.
+  const double elements = static_cast<double>(tile.total()) / (p * p);
+  const int line = elements > 300 ? cv::LINE_8 : cv::LINE_AA;
+  const Frame f{anchor_px, std::cos(a), std::sin(a), line};
   Rng rng(seed);
   switch (texture.pattern) {
     case Pattern::kStripes:
@@ -171,10 +176,10 @@ void DrawPattern(cv::Mat& tile, cv::Point2d anchor_px, double unit_px,
       DrawDots(tile, f, p, texture.color, rng);
       break;
     case Pattern::kSpeckle:
-      DrawSpeckle(tile, p, texture.color, rng);
+      DrawSpeckle(tile, p, texture.color, rng, line);
       break;
     case Pattern::kRings:
-      DrawRings(tile, p, texture.color);
+      DrawRings(tile, p, texture.color, line);
       break;
     case Pattern::kPlain:
     case Pattern::kCount:
@@ -216,9 +221,10 @@ void ApplyShading(cv::Mat& tile, Shading shading) {
           static_cast<int>(std::lround(add))};
     }
   }
-  // Per-channel factors for one row of pixels, rebuilt when the table row
-  // changes, so the inner loop is plain integer arithmetic.
-  std::vector<int> mul(static_cast<size_t>(tile.cols) * 3), add(mul.size());
+  // Factors for one row of pixels (multiplier x128, added white), rebuilt
+  // when the table row changes; each pixel row is then two saturating
+  // vector operations.
+  cv::Mat mul(1, tile.cols, CV_8UC3), add(1, tile.cols, CV_8UC3);
   int loaded = -1;
   for (int y = 0; y < tile.rows; ++y) {
     const int j = y * gy / tile.rows;
@@ -226,18 +232,15 @@ void ApplyShading(cv::Mat& tile, Shading shading) {
       for (int x = 0; x < tile.cols; ++x) {
         const auto [m, a] =
             table[static_cast<size_t>(j * gx + x * gx / tile.cols)];
-        for (int ch = 0; ch < 3; ++ch) {
-          mul[static_cast<size_t>(3 * x + ch)] = m;
-          add[static_cast<size_t>(3 * x + ch)] = a;
-        }
+        mul.at<cv::Vec3b>(0, x) =
+            cv::Vec3b::all(cv::saturate_cast<uint8_t>(m / 2));
+        add.at<cv::Vec3b>(0, x) = cv::Vec3b::all(cv::saturate_cast<uint8_t>(a));
       }
       loaded = j;
     }
-    uint8_t* row = tile.ptr<uint8_t>(y);
-    for (size_t i = 0; i < mul.size(); ++i) {
-      row[i] = static_cast<uint8_t>(
-          std::min(255, ((row[i] * mul[i]) >> 8) + add[i]));
-    }
+    cv::Mat row = tile.row(y);
+    cv::multiply(row, mul, row, 1.0 / 128.0);
+    cv::add(row, add, row);
   }
 }
 

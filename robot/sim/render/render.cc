@@ -76,25 +76,59 @@ void ContactShadow(cv::Mat& frame, const std::array<cv::Point2d, 2>& feet,
   BlendInto(dst, dark, shadow);
 }
 
+// Where the object goes: the canvas it is drawn on (at the frame's
+// resolution) and the projection of that canvas into the frame.
+struct Placement {
+  double unit;         // canvas pixels per model unit
+  cv::Rect2d extent;   // model-space area of the canvas
+  cv::Point2d origin;  // canvas pixel of the model origin
+  Projection project;
+
+  cv::Point2d Body(double x, double y) const {
+    return project(origin + cv::Point2d(x, y) * unit);
+  }
+};
+
+Placement Place(const Appearance& a, const ViewConditions& v,
+                const RenderState& s, cv::Size frame) {
+  const double scale = std::clamp(v.scale, 0.05, 1.5);
+  const double unit = scale * std::min(frame.width / a.aspect,
+                                       static_cast<double>(frame.height));
+  const cv::Rect2d extent = ObjectExtent(a, s);
+  const cv::Point2d origin = -extent.tl() * unit;
+  return {
+      unit, extent, origin,
+      MakeProjection(v, origin + cv::Point2d(a.aspect / 2, 0.5) * unit, frame)};
+}
+
+// What the object stands on, once the scene is more than a plain backdrop.
+Support SupportFor(TaskKind kind) {
+  switch (kind) {
+    case TaskKind::kDoor:
+    case TaskKind::kCabinet:
+    case TaskKind::kSafe:
+      return Support::kFloor;
+    case TaskKind::kWindow:
+      return Support::kNone;
+    default:
+      return Support::kTable;
+  }
+}
+
 // Draws the object and composites it into `frame`; returns its body box.
 cv::Rect2d CompositeObject(cv::Mat& frame, const Appearance& a,
-                           const ViewConditions& v, const RenderState& s) {
-  const double scale = std::clamp(v.scale, 0.05, 1.5);
-  const double unit =
-      scale * std::min(frame.cols / a.aspect, static_cast<double>(frame.rows));
-  const cv::Rect2d extent = ObjectExtent(a, s);
-  const cv::Size canvas_size(static_cast<int>(std::ceil(extent.width * unit)),
-                             static_cast<int>(std::ceil(extent.height * unit)));
+                           const ViewConditions& v, const RenderState& s,
+                           const Placement& place) {
+  const cv::Size canvas_size(
+      static_cast<int>(std::ceil(place.extent.width * place.unit)),
+      static_cast<int>(std::ceil(place.extent.height * place.unit)));
   cv::Mat canvas = Scratch(Slot::kCanvas, canvas_size, CV_8UC3);
   cv::Mat mask = Scratch(Slot::kCanvasMask, canvas_size, CV_8UC1);
   canvas.setTo(0);
   mask.setTo(0);
-  const cv::Point2d origin = -extent.tl() * unit;
-  Painter painter(&canvas, &mask, origin, unit);
+  Painter painter(&canvas, &mask, place.origin, place.unit);
   DrawObject(painter, a, s);
 
-  const Projection project = MakeProjection(
-      v, origin + cv::Point2d(a.aspect / 2, 0.5) * unit, frame.size());
   // Only the drawn part of the canvas is warped.
   const cv::Rect drawn = painter.touched();
   if (drawn.empty()) return {};
@@ -103,14 +137,13 @@ cv::Rect2d CompositeObject(cv::Mat& frame, const Appearance& a,
        {cv::Point2d(drawn.tl()), cv::Point2d(drawn.br().x, drawn.y),
         cv::Point2d(drawn.br()), cv::Point2d(drawn.x, drawn.br().y)}) {
     from.emplace_back(static_cast<float>(q.x), static_cast<float>(q.y));
-    const cv::Point2d t = project(q);
+    const cv::Point2d t = place.project(q);
     to.emplace_back(static_cast<float>(t.x), static_cast<float>(t.y));
   }
-  auto body = [&](double x, double y) {
-    return project(origin + cv::Point2d(x, y) * unit);
-  };
-  if (v.background > 0)
-    ContactShadow(frame, {body(0, 1), body(a.aspect, 1)}, 0.5 * v.background);
+  if (v.background > 0) {
+    ContactShadow(frame, {place.Body(0, 1), place.Body(a.aspect, 1)},
+                  0.5 * v.background);
+  }
   // Warp only the part of the frame the canvas can reach.
   const cv::Rect reach = (cv::boundingRect(to) + cv::Size(2, 2)) &
                          cv::Rect(0, 0, frame.cols, frame.rows);
@@ -127,8 +160,8 @@ cv::Rect2d CompositeObject(cv::Mat& frame, const Appearance& a,
     BlendInto(dst, warped, alpha);
   }
   std::vector<cv::Point2f> corners;
-  for (const cv::Point2d c :
-       {body(0, 0), body(a.aspect, 0), body(a.aspect, 1), body(0, 1)}) {
+  for (const cv::Point2d c : {place.Body(0, 0), place.Body(a.aspect, 0),
+                              place.Body(a.aspect, 1), place.Body(0, 1)}) {
     corners.emplace_back(static_cast<float>(c.x), static_cast<float>(c.y));
   }
   return cv::boundingRect(corners);
@@ -234,7 +267,7 @@ ViewConditions RandomView(uint64_t seed, double difficulty,
   v.yaw_deg = rng.Symmetric(r.yaw_deg * d);
   v.pitch_deg = rng.Symmetric(r.pitch_deg * d);
   v.roll_deg = rng.Symmetric(r.roll_deg * d);
-  v.scale = 0.6 + rng.Symmetric(r.scale_spread * d);
+  v.scale = ViewConditions{}.scale + rng.Symmetric(r.scale_spread * d);
   v.offset_x = rng.Symmetric(r.offset * d);
   v.offset_y = rng.Symmetric(r.offset * d);
   v.gain = 1.0 + rng.Symmetric(r.gain * d);
@@ -259,8 +292,12 @@ cv::Mat Render(const Appearance& appearance, const ViewConditions& view,
                const RenderState& state, cv::Size size) {
   size.width = std::max(size.width, 16);
   size.height = std::max(size.height, 16);
-  cv::Mat frame = RenderBackground(view, size);
-  const cv::Rect2d box = CompositeObject(frame, appearance, view, state);
+  const Placement place = Place(appearance, view, state, size);
+  const cv::Point2d base =
+      (place.Body(0, 1) + place.Body(appearance.aspect, 1)) * 0.5;
+  cv::Mat frame =
+      RenderBackground(view, size, SupportFor(appearance.kind), base.y);
+  const cv::Rect2d box = CompositeObject(frame, appearance, view, state, place);
   DrawOccluder(frame, box, view);
   ApplyLighting(frame, view);
   ApplySensor(frame, view);

@@ -59,7 +59,7 @@ struct ViewConditions {
   double yaw_deg = 0.0;    // turn about the vertical axis (positive: right)
   double pitch_deg = 0.0;  // tilt about the horizontal axis (positive: down)
   double roll_deg = 0.0;   // in-plane rotation
-  double scale = 0.6;      // body extent as a fraction of the frame, along
+  double scale = 0.68;     // body extent as a fraction of the frame, along
                            // whichever axis binds first
   double offset_x = 0.0;   // body centre offset, fraction of frame width
   double offset_y = 0.0;   // ... and of frame height
@@ -91,7 +91,7 @@ struct ViewRanges {
   double yaw_deg = 35.0;
   double pitch_deg = 20.0;
   double roll_deg = 10.0;
-  double scale_spread = 0.18;  // scale in 0.6 +/- this
+  double scale_spread = 0.15;  // scale in 0.68 +/- this
   double offset = 0.1;
   double gain = 0.35;
   double bias = 25.0;

@@ -3,7 +3,7 @@
 //
 //   iom-sim-render --out sheet.png [--task all] [--instances 10]
 //                  [--encounters 6] [--difficulty 0.6] [--lookalike] [--states]
-//   iom-sim-render --bench [--iterations 300] [--difficulty 0.7]
+//   iom-sim-render --bench [--iterations 300] [--difficulty 0.6] [--threads 1]
 //
 // Sheet rows are instances (with --lookalike every second row is a
 // look-alike of the row above); the first column is the canonical view, the
@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -30,6 +32,7 @@ using iom::sim::RenderState;
 struct Options {
   std::string out = "sim-render-sheet.png";
   std::string task = "all";
+  int first = 0;  // index of the first instance (row) to show
   int instances = 10;
   int encounters = 6;
   uint64_t seed = 1;
@@ -39,6 +42,7 @@ struct Options {
   bool bench = false;
   int iterations = 300;
   int width = 640, height = 480;
+  int threads = -1;  // OpenCV worker threads for --bench; -1 keeps its default
   double thumb = 0.4;
 };
 
@@ -76,8 +80,14 @@ int WriteSheet(const Options& o) {
   cv::Mat sheet(thumb.height * o.instances, thumb.width * o.encounters, CV_8UC3,
                 cv::Scalar::all(255));
   Appearance previous;
-  for (int row = 0; row < o.instances; ++row) {
+  for (int i = 0; i < o.instances; ++i) {
+    const int row = o.first + i;
     const bool twin = o.lookalike && row % 2 == 1;
+    if (twin && i == 0) {
+      previous = iom::sim::RandomAppearance(
+          TaskFor(o, row - 1),
+          iom::sim::MixSeed(o.seed, static_cast<uint64_t>(row - 1)));
+    }
     const std::string task = TaskFor(o, twin ? row - 1 : row);
     const uint64_t instance =
         iom::sim::MixSeed(o.seed, static_cast<uint64_t>(row));
@@ -94,7 +104,7 @@ int WriteSheet(const Options& o) {
       const auto decoded = iom::sim::DecodeImage(
           iom::sim::EncodeJpeg(rendered, view.jpeg_quality));
       const cv::Mat image = decoded.ok() ? *decoded : rendered;
-      cv::Mat cell = sheet(cv::Rect(col * thumb.width, row * thumb.height,
+      cv::Mat cell = sheet(cv::Rect(col * thumb.width, i * thumb.height,
                                     thumb.width, thumb.height));
       cv::resize(image, cell, thumb, 0, 0, cv::INTER_AREA);
       if (col == 0) {
@@ -123,35 +133,52 @@ double Percentile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
+// CPU time of the whole process (all threads), so that the figure stays
+// meaningful when other work shares the machine.
+double ProcessCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 +
+         static_cast<double>(t.tv_nsec) / 1e6;
+}
+
+void Report(const char* what, const std::vector<double>& ms) {
+  double mean = 0;
+  for (double m : ms) mean += m / static_cast<double>(ms.size());
+  std::printf("  %-14s mean %6.2f ms  p50 %6.2f  p95 %6.2f  max %6.2f\n", what,
+              mean, Percentile(ms, 0.5), Percentile(ms, 0.95),
+              Percentile(ms, 1.0));
+}
+
 int Bench(const Options& o) {
   using Clock = std::chrono::steady_clock;
+  if (o.threads >= 0) cv::setNumThreads(o.threads);
   const cv::Size frame(o.width, o.height);
-  std::vector<double> render_ms, jpeg_ms;
+  // The first frame builds the shared noise field; keep it out of the figures.
+  (void)iom::sim::Render(iom::sim::RandomAppearance("door", 0),
+                         iom::sim::RandomView(0, 1.0), {}, frame);
+  std::vector<double> wall, cpu, jpeg;
   for (int i = 0; i < o.iterations; ++i) {
     const uint64_t seed = iom::sim::MixSeed(o.seed, static_cast<uint64_t>(i));
     const Appearance a = iom::sim::RandomAppearance(TaskFor(o, i), seed);
     const auto view = iom::sim::RandomView(seed, o.difficulty);
     const auto t0 = Clock::now();
+    const double c0 = ProcessCpuMs();
     const cv::Mat image = iom::sim::Render(a, view, StateAt(i), frame);
+    const double c1 = ProcessCpuMs();
     const auto t1 = Clock::now();
-    const std::string jpeg = iom::sim::EncodeJpeg(image, view.jpeg_quality);
+    const std::string bytes = iom::sim::EncodeJpeg(image, view.jpeg_quality);
     const auto t2 = Clock::now();
-    render_ms.push_back(
-        std::chrono::duration<double, std::milli>(t1 - t0).count());
-    jpeg_ms.push_back(
-        std::chrono::duration<double, std::milli>(t2 - t1).count());
+    wall.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    cpu.push_back(c1 - c0);
+    jpeg.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
   }
-  double mean = 0;
-  for (double ms : render_ms)
-    mean += ms / static_cast<double>(render_ms.size());
   std::printf(
-      "render %dx%d difficulty %.2f, %d frames: mean %.2f ms, p50 %.2f, p95 "
-      "%.2f, max %.2f\n",
-      o.width, o.height, o.difficulty, o.iterations, mean,
-      Percentile(render_ms, 0.5), Percentile(render_ms, 0.95),
-      Percentile(render_ms, 1.0));
-  std::printf("jpeg at the view's quality: p50 %.2f ms, p95 %.2f\n",
-              Percentile(jpeg_ms, 0.5), Percentile(jpeg_ms, 0.95));
+      "Render %dx%d, difficulty %.2f, %d frames over all tasks and states:\n",
+      o.width, o.height, o.difficulty, o.iterations);
+  Report("render wall", wall);
+  Report("render cpu", cpu);
+  Report("jpeg encode", jpeg);
   return 0;
 }
 
@@ -164,6 +191,8 @@ int main(int argc, char** argv) {
   app.add_option("--out", o.out, "PNG file for the contact sheet");
   app.add_option("--task", o.task,
                  "a task name, or 'all' to cycle through the catalog");
+  app.add_option("--first", o.first, "index of the first instance shown")
+      ->check(CLI::Range(0, 1000000));
   app.add_option("--instances", o.instances, "rows")->check(CLI::Range(1, 200));
   app.add_option("--encounters", o.encounters, "columns")
       ->check(CLI::Range(1, 50));
@@ -178,6 +207,9 @@ int main(int argc, char** argv) {
                "time the renderer instead of writing a sheet");
   app.add_option("--iterations", o.iterations, "frames to time with --bench")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--threads", o.threads,
+                 "OpenCV threads for --bench (default: OpenCV's)")
+      ->check(CLI::Range(0, 256));
   app.add_option("--width", o.width, "frame width")
       ->check(CLI::Range(32, 4096));
   app.add_option("--height", o.height, "frame height")

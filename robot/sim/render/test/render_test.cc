@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace iom::sim {
@@ -42,6 +43,31 @@ TEST(RenderTest, SameInputsGiveIdenticalBytes) {
   EXPECT_EQ(0, std::memcmp(first.data, second.data,
                            first.total() * first.elemSize()));
   EXPECT_EQ(EncodeJpeg(first), EncodeJpeg(second));
+}
+
+TEST(RenderTest, ConcurrentRendersMatchSequentialOnes) {
+  constexpr int kFrames = 6;
+  auto frame = [](int i) {
+    const std::string task(CatalogTasks()[static_cast<size_t>(i)]);
+    return Render(RandomAppearance(task, static_cast<uint64_t>(i)),
+                  RandomView(static_cast<uint64_t>(i), 0.8),
+                  {.open = 0.5, .lift = 0.5});
+  };
+  std::vector<cv::Mat> expected, got(kFrames);
+  for (int i = 0; i < kFrames; ++i) expected.push_back(frame(i));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 3; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = t; i < kFrames; i += 3)
+        got[static_cast<size_t>(i)] = frame(i);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int i = 0; i < kFrames; ++i) {
+    EXPECT_TRUE(Identical(expected[static_cast<size_t>(i)],
+                          got[static_cast<size_t>(i)]))
+        << i;
+  }
 }
 
 TEST(RenderTest, DifferentSeedsGiveDifferentImages) {
