@@ -274,44 +274,38 @@ void DrawSafe(Painter& p, const Appearance& a, const RenderState& s) {
             [&](Painter& q) { SafeDoorFront(q, a, door, s); });
 }
 
-void DrawCoffeeMachine(Painter& p, const Appearance& a, const RenderState& s) {
-  const double w = a.aspect;
-  const double tank_w = a.body_variant == 0 ? 0.22 * w : 0.0;
-  // Top lid (water tank or bean hopper) hinged at the back.
-  const double lid_y = -0.06 - 0.3 * s.open;
-  if (s.open > 0)
+namespace {
+
+// The lid on top (a clear water tank or an opaque bean hopper), hinged at
+// the back: opening tilts its front edge up and towards the viewer.
+void CoffeeLid(Painter& p, const Appearance& a, double open) {
+  const double w = a.aspect, lid_y = -0.06 - 0.3 * open;
+  if (open > 0) {
     p.Fill(EllipsePoly({w * 0.55, 0.0}, {w * 0.3, 0.04}), Color(25, 20, 20));
+  }
+  const Color lid =
+      a.body_variant == 1 ? Mix(a.glass, kWhite, 0.45) : Shade(a.trim, 1.1);
   p.Fill(Poly{{w * 0.2, 0.0},
               {w * 0.9, 0.0},
-              {w * 0.92 + 0.05 * s.open, lid_y},
-              {w * 0.18 - 0.05 * s.open, lid_y}},
-         Surface{Shade(a.trim, 1.1), {}, Shading::kTopLight}, 0);
-  DrawBox(p, {tank_w, 0, w - tank_w, 1}, 0.14,
-          Surface{a.body, a.body_texture, Shading::kTopLight}, a.detail_seed,
-          a.corner);
-  if (tank_w > 0) {
-    const cv::Rect2d tank(0, 0.08, tank_w, 0.8);
-    p.Rect(tank, Mix(a.glass, kWhite, 0.45), 0.03);
-    p.Rect({0.01, 0.35, tank_w - 0.02, 0.52},
-           Mix(a.glass, Color(200, 120, 60), 0.3), 0.02);
-    for (int i = 1; i < 5; ++i)
-      p.Line({0.01, 0.08 + i * 0.15}, {0.05, 0.08 + i * 0.15}, 0.006, kWhite);
+              {w * 0.92 + 0.05 * open, lid_y},
+              {w * 0.18 - 0.05 * open, lid_y}},
+         Surface{lid, {}, Shading::kTopLight}, 0);
+}
+
+// A clear side tank with water and a level scale.
+void CoffeeTank(Painter& p, const Appearance& a, double tank_w) {
+  p.Rect({0, 0.08, tank_w, 0.8}, Mix(a.glass, kWhite, 0.45), 0.03);
+  p.Rect({0.01, 0.35, tank_w - 0.02, 0.52},
+         Mix(a.glass, Color(200, 120, 60), 0.3), 0.02);
+  for (int i = 1; i < 5; ++i) {
+    p.Line({0.01, 0.08 + i * 0.15}, {0.05, 0.08 + i * 0.15}, 0.006, kWhite);
   }
-  const cv::Rect2d front(tank_w + 0.04, 0.04, w - tank_w - 0.08, 0.92);
-  const double head = a.split;
-  const cv::Rect2d recess(front.x + 0.1 * front.width, head, 0.8 * front.width,
-                          0.78 - head);
-  p.Rect(recess, Shade(a.trim, 0.35), 0.03);
-  p.Fill(RectPoly({recess.x + recess.width * 0.38, recess.y,
-                   recess.width * 0.24, 0.07},
-                  0.02),
-         Surface{Color(190, 190, 195), {}, Shading::kCylinder}, 0);
-  p.Fill(RectPoly({front.x + 0.04, 0.8, front.width - 0.08, 0.1}, 0.02),
-         Surface{a.trim,
-                 {Pattern::kGrid, Shade(a.trim, 0.5), 0.03, 0},
-                 Shading::kFlat},
-         2);
-  // Controls on the head: display, buttons, the rotary knob, power light.
+}
+
+// Controls on the head: display, buttons, the rotary knob, power light and
+// the brand.
+void CoffeeControls(Painter& p, const Appearance& a, const cv::Rect2d& front,
+                    const RenderState& s) {
   Display(p, {front.x + 0.05, 0.06, front.width * 0.4, 0.08}, a.glass,
           a.label.model, s.light_on, Color(255, 200, 80));
   for (int i = 0; i < a.part_count; ++i) {
@@ -325,6 +319,33 @@ void DrawCoffeeMachine(Painter& p, const Appearance& a, const RenderState& s) {
   DrawLabel(p, a.label,
             {front.x + front.width * 0.45, 0.05, front.width * 0.35, 0.1},
             a.body);
+}
+
+}  // namespace
+
+void DrawCoffeeMachine(Painter& p, const Appearance& a, const RenderState& s) {
+  const double w = a.aspect;
+  const double tank_w = a.body_variant == 0 ? 0.22 * w : 0.0;
+  CoffeeLid(p, a, s.open);
+  DrawBox(p, {tank_w, 0, w - tank_w, 1}, 0.14,
+          Surface{a.body, a.body_texture, Shading::kTopLight}, a.detail_seed,
+          a.corner);
+  if (tank_w > 0) CoffeeTank(p, a, tank_w);
+  const cv::Rect2d front(tank_w + 0.04, 0.04, w - tank_w - 0.08, 0.92);
+  // The brew recess under the head, with its spout, and the drip tray.
+  const cv::Rect2d recess(front.x + 0.1 * front.width, a.split,
+                          0.8 * front.width, 0.78 - a.split);
+  p.Rect(recess, Shade(a.trim, 0.35), 0.03);
+  p.Fill(RectPoly({recess.x + recess.width * 0.38, recess.y,
+                   recess.width * 0.24, 0.07},
+                  0.02),
+         Surface{Color(190, 190, 195), {}, Shading::kCylinder}, 0);
+  p.Fill(RectPoly({front.x + 0.04, 0.8, front.width - 0.08, 0.1}, 0.02),
+         Surface{a.trim,
+                 {Pattern::kGrid, Shade(a.trim, 0.5), 0.03, 0},
+                 Shading::kFlat},
+         2);
+  CoffeeControls(p, a, front, s);
   DrawLogo(p, a.logo, {recess.x + recess.width / 2, recess.br().y - 0.1}, 0.12,
            Shade(a.trim, 0.35));
   DrawMarks(p, a);

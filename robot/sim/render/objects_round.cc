@@ -117,6 +117,27 @@ void DrawBottle(Painter& p, const Appearance& a, const RenderState& s) {
   DrawMarks(p, a);
 }
 
+namespace {
+
+// A pen's cap with its left end at x0 - 0.1; the clip travels round it as
+// it turns and hides on the far side.
+void PenCap(Painter& p, const Appearance& a, double x0, double cap_len,
+            double turn) {
+  p.Fill(RectPoly({x0 - 0.1, 0.0, cap_len + 0.1, 1.0}, 0.45),
+         Surface{a.accent, a.panel_texture, Shading::kTube}, a.detail_seed + 3);
+  p.Rect({x0 + cap_len - 0.18, 0.0, 0.18, 1.0}, Shade(a.trim, 1.1), 0.03);
+  DrawLogo(p, a.logo, {x0 + cap_len * 0.35, 0.5}, 0.55, a.accent);
+  const double phi = 2 * kPi * turn;
+  if (std::sin(phi) > -0.15 || std::cos(phi) > 0.5) {
+    const double y = 0.5 - 0.58 * std::cos(phi);
+    const double w = 0.08 + 0.14 * std::fabs(std::sin(phi));
+    p.Fill(RectPoly({x0 + cap_len * 0.15, y - w / 2, cap_len * 0.72, w}, w / 2),
+           Surface{a.trim, {}, Shading::kTopLight}, 0);
+  }
+}
+
+}  // namespace
+
 void DrawPen(Painter& p, const Appearance& a, const RenderState& s) {
   const double len = a.aspect, cap_len = a.split * len;
   const double end = a.body_variant == 2 ? len - 0.35 : len;
@@ -154,56 +175,52 @@ void DrawPen(Painter& p, const Appearance& a, const RenderState& s) {
   p.Text(a.label.model,
          {print.x + print.width * 0.65, 0.3, print.width * 0.35, 0.4},
          cv::FONT_HERSHEY_SIMPLEX, ink);
-  p.Fill(RectPoly({cx - 0.1, 0.0, cap_len + 0.1, 1.0}, 0.45),
-         Surface{a.accent, a.panel_texture, Shading::kTube}, a.detail_seed + 3);
-  p.Rect({cx + cap_len - 0.18, 0.0, 0.18, 1.0}, Shade(a.trim, 1.1), 0.03);
-  DrawLogo(p, a.logo, {cx + cap_len * 0.35, 0.5}, 0.55, a.accent);
-  // The clip travels round the cap as it turns; on the far side it hides.
-  const double phi = 2 * kPi * s.turn;
-  if (std::sin(phi) > -0.15 || std::cos(phi) > 0.5) {
-    const double y = 0.5 - 0.58 * std::cos(phi);
-    const double w = 0.08 + 0.14 * std::fabs(std::sin(phi));
-    p.Fill(RectPoly({cx + cap_len * 0.15, y - w / 2, cap_len * 0.72, w}, w / 2),
-           Surface{a.trim, {}, Shading::kTopLight}, 0);
-  }
+  PenCap(p, a, cx, cap_len, s.turn);
   DrawMarks(p, a);
 }
 
-void DrawPressureCooker(Painter& p, const Appearance& a, const RenderState& s) {
-  const double w = a.aspect, cx = w / 2;
-  const double pot_top = a.split + 0.12;
-  const cv::Rect2d pot(0.1 * w, pot_top, 0.8 * w, 0.97 - pot_top);
+namespace {
+
+// The upper half of an ellipse: domes and lamp shades.
+Poly UpperHalf(cv::Point2d centre, cv::Size2d half_axes) {
+  Poly out = EllipsePoly(centre, half_axes, 0, 48);
+  out.erase(out.begin() + 1, out.begin() + 24);
+  return out;
+}
+
+// A cooker's pot: its handles, the body, the fixed lid-alignment mark and
+// the printed label.
+void CookerPot(Painter& p, const Appearance& a, const cv::Rect2d& pot) {
+  const double w = a.aspect;
   const Surface handle{a.accent, {}, Shading::kTopLight};
   if (a.body_variant == 0) {  // one long handle
-    p.Fill(RectPoly({pot.br().x - 0.02, pot_top + 0.02, 0.34 * w, 0.09}, 0.04),
+    p.Fill(RectPoly({pot.br().x - 0.02, pot.y + 0.02, 0.34 * w, 0.09}, 0.04),
            handle, 0);
   } else {  // two loop handles
     for (double x : {pot.x - 0.12, pot.br().x}) {
-      p.Fill(RectPoly({x, pot_top + 0.04, 0.12, 0.08}, 0.03), handle, 0);
+      p.Fill(RectPoly({x, pot.y + 0.04, 0.12, 0.08}, 0.03), handle, 0);
     }
   }
   p.Fill(RectPoly(pot, 0.1),
          Surface{a.body, a.body_texture, Shading::kCylinder}, a.detail_seed);
-  p.Rect({pot.x, pot_top, pot.width, 0.03}, Shade(a.body, 0.75));
-  p.Circle({cx, pot_top + 0.015}, 0.012, a.logo.color);  // fixed alignment mark
+  p.Rect({pot.x, pot.y, pot.width, 0.03}, Shade(a.body, 0.75));
+  p.Circle({w / 2, pot.y + 0.015}, 0.012, a.logo.color);
   DrawLabel(p, a.label,
             {pot.x + 0.08, pot.y + 0.12, pot.width - 0.16, pot.height * 0.45});
-  // The lid: dome, rim, turning handle, valve.
-  const double lift = s.lift * 0.32;
-  if (lift > 0.01) {
-    p.Fill(EllipsePoly({cx, pot_top}, {pot.width / 2, 0.04}),
-           Color(30, 30, 32));
-  }
-  const double rim = pot_top - lift, dome = a.split * 0.8;
-  const Surface lid{a.panel, {}, Shading::kCylinder};
-  Poly cap = EllipsePoly({cx, rim}, {pot.width * 0.5, dome}, 0, 48);
-  cap.erase(cap.begin() + 1, cap.begin() + 24);  // the upper half only
-  p.Fill(cap, lid, 0);
+}
+
+// The lid seated with its rim at `rim`: dome, rim, alignment marks, the
+// handle and the pressure valve. The lid turns about its axis, so marks and
+// handle travel round it, shifting sideways and (seen from slightly above)
+// up as they recede.
+void CookerLid(Painter& p, const Appearance& a, const cv::Rect2d& pot,
+               double rim, const RenderState& s) {
+  const double w = a.aspect, cx = w / 2, dome = a.split * 0.8;
+  p.Fill(UpperHalf({cx, rim}, {pot.width * 0.5, dome}),
+         Surface{a.panel, {}, Shading::kCylinder}, 0);
   p.Fill(RectPoly({pot.x - 0.03 * w, rim - 0.04, pot.width + 0.06 * w, 0.05},
                   0.02),
          Surface{Shade(a.panel, 0.85), {}, Shading::kCylinder}, 0);
-  // The lid turns about its axis: rim marks and handle travel round it,
-  // shifting sideways and (seen from slightly above) up as they recede.
   const double phi = 2 * kPi * s.turn;
   for (int k = 0; k < 4; ++k) {
     const double m = phi + k * kPi / 2 + 0.4;
@@ -214,76 +231,93 @@ void DrawPressureCooker(Painter& p, const Appearance& a, const RenderState& s) {
         k == 0 ? a.logo.color : Shade(a.panel, 0.6));
   }
   DrawLogo(p, a.logo, {cx - 0.2 * w, rim - 0.45 * dome}, 0.1, a.panel);
-  const cv::Point2d hub(cx, rim - dome);
+  const cv::Point2d hub(cx, rim - dome), grip_at = hub + cv::Point2d(0, -0.03);
   const double reach = a.body_variant == 0 ? 0.62 * w : 0.28 * w;
   const cv::Point2d end(cx + reach * std::cos(phi),
                         rim - 0.09 - 0.3 * reach * std::sin(phi) -
                             (a.body_variant == 0 ? 0 : dome));
   const Color grip = Shade(a.accent, 0.8);
-  p.Fill(RectPoly({hub.x - 0.07, hub.y - 0.05, 0.14, 0.07}, 0.02),
-         Shade(a.trim, 0.8));
-  p.Line(hub + cv::Point2d(0, -0.03), end, 0.085 * a.handle_size, grip);
-  if (a.body_variant != 0) {
-    p.Line(hub + cv::Point2d(0, -0.03), hub * 2 - end + cv::Point2d(0, -0.06),
-           0.085 * a.handle_size, grip);
+  const double thick = 0.085 * a.handle_size;
+  p.Rect({hub.x - 0.07, hub.y - 0.05, 0.14, 0.07}, Shade(a.trim, 0.8), 0.02);
+  p.Line(grip_at, end, thick, grip);
+  if (a.body_variant != 0) {  // a bar across the lid
+    p.Line(grip_at, hub * 2 - end + cv::Point2d(0, -0.06), thick, grip);
   }
   p.Circle(end, 0.045 * a.handle_size, Shade(grip, 1.3));
-  const double valve = s.released ? 0.05 : 0.0;
+  const double valve = s.released ? 0.05 : 0.0;  // raised when released
   p.Fill(
       RectPoly({cx + 0.1 * w, hub.y + 0.02 - valve, 0.06, 0.07 + valve}, 0.01),
       Surface{a.trim, {}, Shading::kCylinder}, 0);
+}
+
+// A lamp's stand: base (one of three styles), stem and switch knob.
+void LampStand(Painter& p, const Appearance& a, const RenderState& s) {
+  const double w = a.aspect, cx = w / 2, shade_h = a.split;
+  Rng rng(a.detail_seed);
+  const int base_style = rng.Int(0, 2);
+  p.Fill(RectPoly({cx - 0.025, shade_h * 0.6, 0.05, 0.88 - shade_h * 0.6}),
+         Surface{a.trim, {}, Shading::kCylinder}, 0);
+  if (rng.Chance(0.5)) {  // an ornament on the stem
+    p.Fill(EllipsePoly({cx, (shade_h + 0.88) / 2}, {0.07, 0.09}),
+           Surface{a.trim, {}, Shading::kSphere}, 0);
+  }
+  const Surface base{a.body, a.body_texture, Shading::kCylinder};
+  if (base_style == 0) {  // a round plinth
+    p.Fill(EllipsePoly({cx, 0.95}, {0.42 * w, 0.05}), Shade(a.body, 0.6));
+    p.Fill(RectPoly({cx - 0.42 * w, 0.86, 0.84 * w, 0.09}, 0.03), base,
+           a.detail_seed);
+  } else if (base_style == 1) {  // a block
+    p.Fill(RectPoly({cx - 0.3 * w, 0.84, 0.6 * w, 0.16}, 0.01), base,
+           a.detail_seed);
+  } else {  // an urn on a foot
+    p.Fill(EllipsePoly({cx, 0.8}, {0.24 * w, 0.18}), base, a.detail_seed);
+    p.Rect({cx - 0.2 * w, 0.94, 0.4 * w, 0.06}, Shade(a.body, 0.7), 0.01);
+  }
+  const HandleStyle knob = a.handle == HandleStyle::kButton
+                               ? HandleStyle::kButton
+                               : HandleStyle::kKnob;
+  DrawHandle(p, knob, {cx + 0.14 * w, 0.92}, 0.18, false, a.accent,
+             s.turn * 360.0);
+}
+
+}  // namespace
+
+void DrawPressureCooker(Painter& p, const Appearance& a, const RenderState& s) {
+  const double pot_top = a.split + 0.12;
+  const cv::Rect2d pot(0.1 * a.aspect, pot_top, 0.8 * a.aspect, 0.97 - pot_top);
+  CookerPot(p, a, pot);
+  const double lift = s.lift * 0.32;
+  if (lift > 0.01) {  // the open pot
+    p.Fill(EllipsePoly({a.aspect / 2, pot_top}, {pot.width / 2, 0.04}),
+           Color(30, 30, 32));
+  }
+  CookerLid(p, a, pot, pot_top - lift, s);
   DrawMarks(p, a);
 }
 
 void DrawLamp(Painter& p, const Appearance& a, const RenderState& s) {
   const double w = a.aspect, cx = w / 2, shade_h = a.split;
-  Rng rng(a.detail_seed);
-  const int base_style = rng.Int(0, 2);
-  // Stem, with an ornament on some models.
-  p.Fill(RectPoly({cx - 0.025, shade_h * 0.6, 0.05, 0.88 - shade_h * 0.6}),
-         Surface{a.trim, {}, Shading::kCylinder}, 0);
-  if (rng.Chance(0.5)) {
-    p.Fill(EllipsePoly({cx, (shade_h + 0.88) / 2}, {0.07, 0.09}),
-           Surface{a.trim, {}, Shading::kSphere}, 0);
-  }
-  const Surface base{a.body, a.body_texture, Shading::kCylinder};
-  if (base_style == 0) {
-    p.Fill(EllipsePoly({cx, 0.95}, {0.42 * w, 0.05}), Shade(a.body, 0.6));
-    p.Fill(RectPoly({cx - 0.42 * w, 0.86, 0.84 * w, 0.09}, 0.03), base,
-           a.detail_seed);
-  } else if (base_style == 1) {
-    p.Fill(RectPoly({cx - 0.3 * w, 0.84, 0.6 * w, 0.16}, 0.01), base,
-           a.detail_seed);
-  } else {
-    p.Fill(EllipsePoly({cx, 0.8}, {0.24 * w, 0.18}), base, a.detail_seed);
-    p.Fill(RectPoly({cx - 0.2 * w, 0.94, 0.4 * w, 0.06}, 0.01),
-           Shade(a.body, 0.7));
-  }
-  DrawHandle(p,
-             a.handle == HandleStyle::kButton ? HandleStyle::kButton
-                                              : HandleStyle::kKnob,
-             {cx + 0.14 * w, 0.92}, 0.18, false, a.accent, s.turn * 360.0);
-  if (s.light_on) {  // bulb and glow below the shade
+  LampStand(p, a, s);
+  if (s.light_on) {  // the bulb, glowing below the shade
     p.Fill(EllipsePoly({cx, shade_h + 0.02}, {0.09, 0.07}),
            Color(200, 250, 255));
   }
-  Poly shade;
   const double top_w =
       a.body_variant == 1 ? 0.5 * w : (a.body_variant == 3 ? w : 0.86 * w);
-  if (a.body_variant == 2) {
-    shade = EllipsePoly({cx, shade_h}, {w / 2, shade_h}, 0, 48);
-    shade.erase(shade.begin() + 1, shade.begin() + 24);  // keep the upper half
-  } else {
-    shade = {
-        {cx - top_w / 2, 0}, {cx + top_w / 2, 0}, {w, shade_h}, {0, shade_h}};
-  }
+  const Poly shade = a.body_variant == 2
+                         ? UpperHalf({cx, shade_h}, {w / 2, shade_h})
+                         : Poly{{cx - top_w / 2, 0},
+                                {cx + top_w / 2, 0},
+                                {w, shade_h},
+                                {0, shade_h}};
   const Color cloth =
       s.light_on ? Mix(a.panel, Color(190, 245, 255), 0.55) : a.panel;
   p.Fill(shade, Surface{cloth, a.panel_texture, Shading::kCylinder},
          a.detail_seed + 1);
-  if (a.body_variant == 3) {
-    for (double f : {0.25, 0.5, 0.75})
+  if (a.body_variant == 3) {  // panelled square shade
+    for (double f : {0.25, 0.5, 0.75}) {
       p.Line({w * f, 0}, {w * f, shade_h}, 0.008, Shade(cloth, 0.7));
+    }
   }
   p.Rect({0, shade_h - 0.025, w, 0.025}, Shade(a.trim, 0.9));
   DrawLogo(p, a.logo, {cx + 0.15 * w * (a.logo.pos.x - 0.5), shade_h * 0.55},

@@ -149,35 +149,56 @@ void DrawLabel(Painter& p, const Label& label, const cv::Rect2d& area,
          cv::FONT_HERSHEY_SIMPLEX, ink);
 }
 
+namespace {
+
+// The logos that are one filled polygon; empty for the others.
+Poly LogoOutline(LogoShape shape, cv::Point2d c, double r) {
+  switch (shape) {
+    case LogoShape::kTriangle:
+      return {c + cv::Point2d(0, -r), c + cv::Point2d(0.87 * r, 0.5 * r),
+              c + cv::Point2d(-0.87 * r, 0.5 * r)};
+    case LogoShape::kStar:
+      return StarPoly(c, r, 5, 0.42);
+    case LogoShape::kDiamond:
+      return StarPoly(c, r, 2, 0.55);
+    case LogoShape::kHexagon:
+      return EllipsePoly(c, {r, r}, 30, 6);
+    case LogoShape::kBolt:
+      return {c + cv::Point2d(0.2 * r, -r),
+              c + cv::Point2d(-0.55 * r, 0.15 * r),
+              c + cv::Point2d(-0.05 * r, 0.1 * r),
+              c + cv::Point2d(-0.25 * r, r),
+              c + cv::Point2d(0.55 * r, -0.2 * r),
+              c + cv::Point2d(0.05 * r, -0.15 * r)};
+    default:
+      return {};
+  }
+}
+
+}  // namespace
+
 void DrawLogo(Painter& p, const Logo& logo, cv::Point2d c, double size,
               const Color& ground) {
   const double r = size / 2 * logo.size;
   const Color& col = logo.color;
+  const Poly outline = LogoOutline(logo.shape, c, r);
+  if (!outline.empty()) p.Fill(outline, col);
+  // Cut-outs, rings and the shapes made of several strokes.
   switch (logo.shape) {
-    case LogoShape::kNone:
-    case LogoShape::kCount:
-      return;
     case LogoShape::kCircle:
       p.Circle(c, r, col);
       p.Circle(c, r * 0.55, ground);
       p.Circle(c, r * 0.3, col);
-      return;
+      break;
     case LogoShape::kTriangle:
-      p.Fill(Poly{c + cv::Point2d(0, -r), c + cv::Point2d(0.87 * r, 0.5 * r),
-                  c + cv::Point2d(-0.87 * r, 0.5 * r)},
-             col);
       p.Fill(Poly{c + cv::Point2d(0, -0.35 * r),
                   c + cv::Point2d(0.3 * r, 0.18 * r),
                   c + cv::Point2d(-0.3 * r, 0.18 * r)},
              ground);
-      return;
-    case LogoShape::kStar:
-      p.Fill(StarPoly(c, r, 5, 0.42), col);
-      return;
+      break;
     case LogoShape::kDiamond:
-      p.Fill(StarPoly(c, r, 2, 0.55), col);
       p.Outline(StarPoly(c, r * 1.2, 2, 0.55), 0.06 * r, col);
-      return;
+      break;
     case LogoShape::kChevron:
       for (double dy : {-0.45, 0.15}) {
         p.Outline(
@@ -185,32 +206,25 @@ void DrawLogo(Painter& p, const Logo& logo, cv::Point2d c, double size,
              c + cv::Point2d(r, (dy + 0.4) * r)},
             0.22 * r, col, false);
       }
-      return;
+      break;
     case LogoShape::kRings:
-      for (double k : {1.0, 0.68, 0.36})
+      for (double k : {1.0, 0.68, 0.36}) {
         p.Outline(EllipsePoly(c, {r * k, r * k}), 0.12 * r, col);
-      return;
+      }
+      break;
     case LogoShape::kCrescent:
       p.Circle(c, r, col);
       p.Circle(c + cv::Point2d(0.38 * r, -0.2 * r), 0.8 * r, ground);
-      return;
+      break;
     case LogoShape::kCross:
       p.Rect({c.x - r, c.y - 0.3 * r, 2 * r, 0.6 * r}, col);
       p.Rect({c.x - 0.3 * r, c.y - r, 0.6 * r, 2 * r}, col);
-      return;
+      break;
     case LogoShape::kHexagon:
-      p.Fill(EllipsePoly(c, {r, r}, 30, 6), col);
       p.Fill(EllipsePoly(c, {0.5 * r, 0.5 * r}, 0, 6), ground);
-      return;
-    case LogoShape::kBolt:
-      p.Fill(Poly{c + cv::Point2d(0.2 * r, -r),
-                  c + cv::Point2d(-0.55 * r, 0.15 * r),
-                  c + cv::Point2d(-0.05 * r, 0.1 * r),
-                  c + cv::Point2d(-0.25 * r, r),
-                  c + cv::Point2d(0.55 * r, -0.2 * r),
-                  c + cv::Point2d(0.05 * r, -0.15 * r)},
-             col);
-      return;
+      break;
+    default:
+      break;
   }
 }
 

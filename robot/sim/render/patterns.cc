@@ -187,54 +187,64 @@ void DrawPattern(cv::Mat& tile, cv::Point2d anchor_px, double unit_px,
   }
 }
 
+namespace {
+
+// The light at a relative position in a shaded part: a multiplier and an
+// added white (a specular highlight).
+std::pair<double, double> Light(Shading shading, double tx, double ty) {
+  switch (shading) {
+    case Shading::kCylinder:
+    case Shading::kTube: {
+      const double t = shading == Shading::kCylinder ? tx : ty;
+      const double hl = std::exp(-std::pow((t - 0.3) / 0.07, 2.0));
+      return {(0.6 + 0.48 * std::pow(std::sin(kPi * t), 0.6)) * (1 - 0.4 * hl),
+              110.0 * hl};
+    }
+    case Shading::kTopLight:
+      return {1.1 - 0.25 * ty, 0.0};
+    case Shading::kSphere: {
+      const double d = std::hypot(tx - 0.35, ty - 0.3);
+      return {1.12 - 0.55 * std::min(1.0, d),
+              90.0 * std::exp(-std::pow(d / 0.15, 2.0))};
+    }
+    case Shading::kFlat:
+      break;
+  }
+  return {1.0, 0.0};
+}
+
+}  // namespace
+
 void ApplyShading(cv::Mat& tile, Shading shading) {
   if (shading == Shading::kFlat || tile.empty()) return;
   // The light is tabulated (per column or row for the 1-D shadings, on a
   // coarse grid for the sphere) so that the transcendental functions run a
-  // few thousand times, not once per pixel.
+  // few thousand times, not once per pixel. Cells hold the multiplier x128
+  // and the added white, as 8-bit pixels.
   const int fine = shading == Shading::kSphere ? 64 : 256;
   const bool by_row =
       shading == Shading::kTopLight || shading == Shading::kTube;
   const int gx = by_row ? 1 : std::min(fine, tile.cols);
   const int gy = shading == Shading::kCylinder ? 1 : std::min(fine, tile.rows);
-  // (multiplier in 1/256ths, added white) per table cell.
-  std::vector<std::pair<int, int>> table(static_cast<size_t>(gx * gy));
+  cv::Mat mul_table(gy, gx, CV_8UC1), add_table(gy, gx, CV_8UC1);
   for (int j = 0; j < gy; ++j) {
     for (int i = 0; i < gx; ++i) {
-      const double tx = (i + 0.5) / gx, ty = (j + 0.5) / gy;
-      double mul = 1.0, add = 0.0;
-      if (shading == Shading::kCylinder || shading == Shading::kTube) {
-        const double t = shading == Shading::kCylinder ? tx : ty;
-        const double hl = std::exp(-std::pow((t - 0.3) / 0.07, 2.0));
-        mul = (0.6 + 0.48 * std::pow(std::sin(kPi * t), 0.6)) * (1 - 0.4 * hl);
-        add = 110.0 * hl;
-      } else if (shading == Shading::kTopLight) {
-        mul = 1.1 - 0.25 * ty;
-      } else {
-        const double d = std::hypot(tx - 0.35, ty - 0.3);
-        const double hl = std::exp(-std::pow(d / 0.15, 2.0));
-        mul = 1.12 - 0.55 * std::min(1.0, d);
-        add = 90.0 * hl;
-      }
-      table[static_cast<size_t>(j * gx + i)] = {
-          static_cast<int>(std::lround(mul * 256)),
-          static_cast<int>(std::lround(add))};
+      const auto [m, a] = Light(shading, (i + 0.5) / gx, (j + 0.5) / gy);
+      mul_table.at<uint8_t>(j, i) = cv::saturate_cast<uint8_t>(m * 128);
+      add_table.at<uint8_t>(j, i) = cv::saturate_cast<uint8_t>(a);
     }
   }
-  // Factors for one row of pixels (multiplier x128, added white), rebuilt
-  // when the table row changes; each pixel row is then two saturating
-  // vector operations.
+  // One row of per-pixel factors, rebuilt when the table row changes; each
+  // pixel row is then two saturating vector operations.
   cv::Mat mul(1, tile.cols, CV_8UC3), add(1, tile.cols, CV_8UC3);
   int loaded = -1;
   for (int y = 0; y < tile.rows; ++y) {
     const int j = y * gy / tile.rows;
     if (j != loaded) {
       for (int x = 0; x < tile.cols; ++x) {
-        const auto [m, a] =
-            table[static_cast<size_t>(j * gx + x * gx / tile.cols)];
-        mul.at<cv::Vec3b>(0, x) =
-            cv::Vec3b::all(cv::saturate_cast<uint8_t>(m / 2));
-        add.at<cv::Vec3b>(0, x) = cv::Vec3b::all(cv::saturate_cast<uint8_t>(a));
+        const int i = x * gx / tile.cols;
+        mul.at<cv::Vec3b>(0, x) = cv::Vec3b::all(mul_table.at<uint8_t>(j, i));
+        add.at<cv::Vec3b>(0, x) = cv::Vec3b::all(add_table.at<uint8_t>(j, i));
       }
       loaded = j;
     }

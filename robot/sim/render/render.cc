@@ -115,6 +115,33 @@ Support SupportFor(TaskKind kind) {
   }
 }
 
+// Projects the `drawn` part of the canvas (with its coverage mask) into
+// the frame and blends it over what is there. Only the part of the frame
+// the canvas can reach is warped.
+void WarpOnto(cv::Mat& frame, const cv::Mat& canvas, const cv::Mat& mask,
+              const cv::Rect& drawn, const Projection& project) {
+  std::vector<cv::Point2f> from, to;
+  for (const cv::Point2d q :
+       {cv::Point2d(drawn.tl()), cv::Point2d(drawn.br().x, drawn.y),
+        cv::Point2d(drawn.br()), cv::Point2d(drawn.x, drawn.br().y)}) {
+    from.emplace_back(static_cast<float>(q.x - drawn.x),
+                      static_cast<float>(q.y - drawn.y));
+    const cv::Point2d t = project(q);
+    to.emplace_back(static_cast<float>(t.x), static_cast<float>(t.y));
+  }
+  const cv::Rect reach = (cv::boundingRect(to) + cv::Size(2, 2)) &
+                         cv::Rect(0, 0, frame.cols, frame.rows);
+  if (reach.empty()) return;
+  for (cv::Point2f& t : to) t -= cv::Point2f(reach.tl());
+  const cv::Mat h = cv::getPerspectiveTransform(from, to);
+  cv::Mat warped = Scratch(Slot::kWarp, reach.size(), CV_8UC3);
+  cv::Mat alpha = Scratch(Slot::kWarpAlpha, reach.size(), CV_8UC1);
+  cv::warpPerspective(canvas(drawn), warped, h, reach.size(), cv::INTER_LINEAR);
+  cv::warpPerspective(mask(drawn), alpha, h, reach.size(), cv::INTER_LINEAR);
+  cv::Mat dst = frame(reach);
+  BlendInto(dst, warped, alpha);
+}
+
 // Draws the object and composites it into `frame`; returns its body box.
 cv::Rect2d CompositeObject(cv::Mat& frame, const Appearance& a,
                            const ViewConditions& v, const RenderState& s,
@@ -128,37 +155,12 @@ cv::Rect2d CompositeObject(cv::Mat& frame, const Appearance& a,
   mask.setTo(0);
   Painter painter(&canvas, &mask, place.origin, place.unit);
   DrawObject(painter, a, s);
-
-  // Only the drawn part of the canvas is warped.
-  const cv::Rect drawn = painter.touched();
-  if (drawn.empty()) return {};
-  std::vector<cv::Point2f> from, to;
-  for (const cv::Point2d q :
-       {cv::Point2d(drawn.tl()), cv::Point2d(drawn.br().x, drawn.y),
-        cv::Point2d(drawn.br()), cv::Point2d(drawn.x, drawn.br().y)}) {
-    from.emplace_back(static_cast<float>(q.x), static_cast<float>(q.y));
-    const cv::Point2d t = place.project(q);
-    to.emplace_back(static_cast<float>(t.x), static_cast<float>(t.y));
-  }
+  if (painter.touched().empty()) return {};
   if (v.background > 0) {
     ContactShadow(frame, {place.Body(0, 1), place.Body(a.aspect, 1)},
                   0.5 * v.background);
   }
-  // Warp only the part of the frame the canvas can reach.
-  const cv::Rect reach = (cv::boundingRect(to) + cv::Size(2, 2)) &
-                         cv::Rect(0, 0, frame.cols, frame.rows);
-  if (!reach.empty()) {
-    for (cv::Point2f& t : to) t -= cv::Point2f(reach.tl());
-    for (cv::Point2f& f : from) f -= cv::Point2f(drawn.tl());
-    const cv::Mat h = cv::getPerspectiveTransform(from, to);
-    cv::Mat warped = Scratch(Slot::kWarp, reach.size(), CV_8UC3);
-    cv::Mat alpha = Scratch(Slot::kWarpAlpha, reach.size(), CV_8UC1);
-    cv::warpPerspective(canvas(drawn), warped, h, reach.size(),
-                        cv::INTER_LINEAR);
-    cv::warpPerspective(mask(drawn), alpha, h, reach.size(), cv::INTER_LINEAR);
-    cv::Mat dst = frame(reach);
-    BlendInto(dst, warped, alpha);
-  }
+  WarpOnto(frame, canvas, mask, painter.touched(), place.project);
   std::vector<cv::Point2f> corners;
   for (const cv::Point2d c : {place.Body(0, 0), place.Body(a.aspect, 0),
                               place.Body(a.aspect, 1), place.Body(0, 1)}) {

@@ -73,52 +73,55 @@ RenderState StateAt(int column) {
   return kStates[static_cast<size_t>(column) % std::size(kStates)];
 }
 
+// Row `row`'s instance: a random one, or with --lookalike on odd rows a
+// twin of the row above.
+Appearance InstanceFor(const Options& o, int row) {
+  const uint64_t seed = iom::sim::MixSeed(o.seed, static_cast<uint64_t>(row));
+  if (o.lookalike && row % 2 == 1) {
+    return iom::sim::LookAlike(InstanceFor(o, row - 1), seed);
+  }
+  return iom::sim::RandomAppearance(TaskFor(o, row), seed);
+}
+
+// Renders one encounter into a sheet cell, as iomd would receive it: after
+// JPEG at the view's quality.
+void DrawCell(const Options& o, const Appearance& a, uint64_t instance, int col,
+              cv::Mat& cell) {
+  const double d = (col == 0 || o.states) ? 0.0 : o.difficulty;
+  const auto view = iom::sim::RandomView(
+      iom::sim::MixSeed(instance, static_cast<uint64_t>(col)), d);
+  const cv::Mat rendered = iom::sim::Render(
+      a, view, o.states ? StateAt(col) : RenderState{}, {o.width, o.height});
+  const auto decoded =
+      iom::sim::DecodeImage(iom::sim::EncodeJpeg(rendered, view.jpeg_quality));
+  cv::resize(decoded.ok() ? *decoded : rendered, cell, cell.size(), 0, 0,
+             cv::INTER_AREA);
+  cv::rectangle(cell, {0, 0, cell.cols, cell.rows}, cv::Scalar::all(255), 1);
+}
+
 int WriteSheet(const Options& o) {
-  const cv::Size frame(o.width, o.height);
   const cv::Size thumb(static_cast<int>(o.width * o.thumb),
                        static_cast<int>(o.height * o.thumb));
   cv::Mat sheet(thumb.height * o.instances, thumb.width * o.encounters, CV_8UC3,
                 cv::Scalar::all(255));
-  Appearance previous;
   for (int i = 0; i < o.instances; ++i) {
     const int row = o.first + i;
-    const bool twin = o.lookalike && row % 2 == 1;
-    if (twin && i == 0) {
-      previous = iom::sim::RandomAppearance(
-          TaskFor(o, row - 1),
-          iom::sim::MixSeed(o.seed, static_cast<uint64_t>(row - 1)));
-    }
-    const std::string task = TaskFor(o, twin ? row - 1 : row);
+    const Appearance a = InstanceFor(o, row);
     const uint64_t instance =
         iom::sim::MixSeed(o.seed, static_cast<uint64_t>(row));
-    const Appearance a = twin ? iom::sim::LookAlike(previous, instance)
-                              : iom::sim::RandomAppearance(task, instance);
     for (int col = 0; col < o.encounters; ++col) {
-      const double d = (col == 0 || o.states) ? 0.0 : o.difficulty;
-      const auto view = iom::sim::RandomView(
-          iom::sim::MixSeed(instance, static_cast<uint64_t>(col)), d);
-      const cv::Mat rendered = iom::sim::Render(
-          a, view, o.states ? StateAt(col) : RenderState{}, frame);
-      // Show what iomd would receive: the frame after JPEG at the view's
-      // quality.
-      const auto decoded = iom::sim::DecodeImage(
-          iom::sim::EncodeJpeg(rendered, view.jpeg_quality));
-      const cv::Mat image = decoded.ok() ? *decoded : rendered;
       cv::Mat cell = sheet(cv::Rect(col * thumb.width, i * thumb.height,
                                     thumb.width, thumb.height));
-      cv::resize(image, cell, thumb, 0, 0, cv::INTER_AREA);
-      if (col == 0) {
-        const std::string caption =
-            task + (twin ? " (look-alike)" : "") + " #" + std::to_string(row);
-        cv::rectangle(cell, {0, 0, thumb.width, 16}, cv::Scalar::all(0),
-                      cv::FILLED);
-        cv::putText(cell, caption, {4, 12}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                    cv::Scalar::all(255), 1, cv::LINE_AA);
-      }
-      cv::rectangle(cell, {0, 0, thumb.width, thumb.height},
-                    cv::Scalar::all(255), 1);
+      DrawCell(o, a, instance, col, cell);
     }
-    previous = a;
+    const bool twin = o.lookalike && row % 2 == 1;
+    const std::string caption =
+        a.task + (twin ? " (look-alike)" : "") + " #" + std::to_string(row);
+    cv::rectangle(sheet, {0, i * thumb.height, thumb.width, 16},
+                  cv::Scalar::all(0), cv::FILLED);
+    cv::putText(sheet, caption, {4, i * thumb.height + 12},
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar::all(255), 1,
+                cv::LINE_AA);
   }
   if (!cv::imwrite(o.out, sheet)) {
     std::fprintf(stderr, "iom-sim-render: cannot write %s\n", o.out.c_str());
