@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
 
@@ -11,11 +12,21 @@
 namespace iom::recog::bench {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+// The machine is shared (builds and tests of other components run
+// beside the benchmark), so wall time mostly measures the queue for a core.
+// Latencies are therefore this thread's CPU time: what one request costs
+// on one core. Wall time is kept for the index build.
+struct Clock {
+  using time_point = double;  // milliseconds
+  static time_point now() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+  }
+};
+using WallClock = std::chrono::steady_clock;
 
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
+double Ms(Clock::time_point a, Clock::time_point b) { return b - a; }
 
 // Camera-like 640×480 JPEG frames: COIL objects on cluttered scenes.
 std::vector<std::string> Frames(const Coil& coil, int n) {
@@ -105,11 +116,12 @@ std::vector<LatencyRow> IndexLatency(size_t n, int dim, int samples,
   ic.hnsw_min_size = n + 1;  // never switches: the exact reference
   DescriptorIndex exact(ic);
   std::mt19937_64 rng(config.seed + 1);
-  auto t0 = Clock::now();
   std::vector<std::vector<float>> data(n);
   for (size_t i = 0; i < n; ++i) data[i] = SyntheticGlobal(dim, rng);
+  const auto t0 = WallClock::now();
   for (size_t i = 0; i < n; ++i) (void)graph.Add(i, data[i]);
-  const double build_s = Ms(t0, Clock::now()) / 1000;
+  const double build_s =
+      std::chrono::duration<double>(WallClock::now() - t0).count();
   for (size_t i = 0; i < n; ++i) (void)exact.Add(i, data[i]);
   std::vector<double> g_ms, e_ms;
   double found = 0;
@@ -133,7 +145,7 @@ std::vector<LatencyRow> IndexLatency(size_t n, int dim, int samples,
   g.extra = found / (10.0 * samples);
   g.extra_name = "recall@10";
   LatencyRow build = g;
-  build.what = "index build";
+  build.what = "index build (wall)";
   build.samples = 1;
   build.p50_ms = build.p99_ms = build_s * 1000;
   build.extra = -1;

@@ -114,7 +114,8 @@ void Calibrate(const AccuracyResult& r, const RecognizerConfig& c,
 
 void PrintLatency(const std::vector<LatencyRow>& rows, nlohmann::json* json) {
   std::printf(
-      "\n## Latency (one thread)\n\n| what | stored | index | n | p50 ms | "
+      "\n## Latency (CPU time of the one benchmark thread)\n\n| what | stored "
+      "| index | n | p50 ms | "
       "p99 ms | note |\n|---|---|---|---|---|---|---|\n");
   for (const LatencyRow& r : rows) {
     std::string note;
@@ -158,8 +159,12 @@ int main(int argc, char** argv) {
   app.add_flag("--no-accuracy", no_accuracy, "skip the accuracy part");
   app.add_flag("--no-latency", no_latency, "skip the latency part");
   app.add_option("--threads", threads, "OpenCV threads (default 1 = one core)");
+  size_t index_size = 0;
+  app.add_option("--index-size", index_size,
+                 "vectors for the index-search row (default 10^6, quick 10^5)");
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(threads);
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they finish
 
   RecognizerConfig config;
   config.key.local_kind = ParseKind(local);
@@ -205,6 +210,7 @@ int main(int argc, char** argv) {
       lo.index_size = 100000;
       lo.samples = 100;
     }
+    if (index_size > 0) lo.index_size = index_size;
     PrintLatency(RunLatency(coil, lo), &json);
   }
   if (!out.empty()) std::ofstream(out) << json.dump(2) << "\n";

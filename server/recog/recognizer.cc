@@ -111,7 +111,9 @@ std::optional<std::string> FindQr(const cv::Mat& bgr) {
     box = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin,
                    box.height + 2 * margin) &
           cv::Rect(0, 0, bgr.cols, bgr.rows);
-    std::string payload = DecodeQrCrop(bgr(box));
+    // The decoder's cost grows with the crop; 400 px still leaves 3 px per
+    // module for codes up to version 15.
+    std::string payload = DecodeQrCrop(ShrinkToFit(bgr(box), 400));
     if (!payload.empty()) return payload;
   } catch (const cv::Exception&) {
     // A detector failure means no readable code, not a bad frame.

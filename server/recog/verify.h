@@ -9,10 +9,13 @@ namespace iom::recog {
 struct VerifyConfig {
   double ratio = 0.8;             // Lowe's ratio test on the 2 nearest
   double reproj_threshold = 6.0;  // pixels, homography inlier threshold
-  int min_matches = 8;            // fewer putative matches: no estimate
   // Random pairs of cluttered frames reach 4-9 homography inliers (4 is
-  // the minimal sample); fewer than this counts as none.
+  // the minimal sample); fewer than this counts as none. With fewer
+  // putative matches than this the estimate is skipped: it would not count,
+  // and on unrelated pairs the estimator runs all its iterations.
   int min_inliers = 10;
+  // Enough for 99.5% confidence at a 30% inlier ratio (4-point samples).
+  int max_iterations = 700;
 };
 
 struct LocalMatch {
