@@ -1,0 +1,51 @@
+// The client's JSON codec: request structs to wire JSON, answer bodies to
+// result structs (the shapes of docs/api.md). The only place the client
+// library uses nlohmann::json.
+//
+// Decoding is lenient about fields the daemon may add and strict about the
+// ones a result needs: a missing or mistyped required field gives an
+// "invalid_response" Error naming it.
+//
+// Thread-safety: pure functions.
+#ifndef IOM_CLIENT_SRC_CODEC_H_
+#define IOM_CLIENT_SRC_CODEC_H_
+
+#include <string>
+#include <string_view>
+
+#include "iom/status.h"
+#include "iom/types.h"
+
+namespace iom::client::internal {
+
+// Standard base64 with padding (RFC 4648 §4), what iomd decodes.
+std::string Base64Encode(std::string_view bytes);
+// Percent-encodes everything but RFC 3986 unreserved characters, for a
+// path segment or query value.
+std::string PercentEncode(std::string_view text);
+
+std::string EncodeRecallRequest(const RecallRequest& request);
+// `idempotency_key` is the key to send (the request's or a generated one).
+std::string EncodeEncounterRequest(const EncounterRequest& request,
+                                   const std::string& idempotency_key);
+std::string EncodeProcedureOverride(const Procedure& procedure);
+
+Result<RecallResult> DecodeRecallResult(const std::string& body);
+Result<EncounterResult> DecodeEncounterResult(const std::string& body);
+Result<Encounter> DecodeEncounter(const std::string& body);
+Result<InstancePage> DecodeInstancePage(const std::string& body);
+Result<Instance> DecodeInstance(const std::string& body);
+Result<History> DecodeHistory(const std::string& body);
+Result<StoredProcedure> DecodeStoredProcedure(const std::string& body);
+Result<TaskList> DecodeTaskList(const std::string& body);
+Result<TaskDocument> DecodeTaskDocument(const std::string& body);
+Result<ProbeStatus> DecodeProbeStatus(const std::string& body);
+Result<VersionInfo> DecodeVersionInfo(const std::string& body);
+Result<BackupResult> DecodeBackupResult(const std::string& body);
+
+// Checks that `text` is one JSON object (PutTask sends it verbatim).
+Result<void> CheckJsonObject(const std::string& text, const char* what);
+
+}  // namespace iom::client::internal
+
+#endif  // IOM_CLIENT_SRC_CODEC_H_
