@@ -331,9 +331,9 @@ void DrawDrawer(Painter& p, const cv::Rect2d& r, double open, const Color& side,
     return;
   }
   DrawCavity(p, r, side);
-  const double grow = 1.0 + 0.14 * open;
+  const double grow = 1.0 + 0.2 * open;
   const cv::Point2d c =
-      (r.tl() + r.br()) * 0.5 + cv::Point2d(0, 0.22 * open * r.height);
+      (r.tl() + r.br()) * 0.5 + cv::Point2d(0, 0.4 * open * r.height);
   const cv::Rect2d out(c.x - r.width * grow / 2, c.y - r.height * grow / 2,
                        r.width * grow, r.height * grow);
   // Inner sides of the drawer box, between the opening and the moved front.

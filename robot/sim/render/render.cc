@@ -21,6 +21,8 @@ constexpr uint64_t kShadowSalt = 0x5d;
 constexpr uint64_t kNoiseSalt = 0x9e;
 // Horizontal field of view of the simulated camera.
 constexpr double kFovDeg = 60.0;
+// Frame sizes Render accepts; others are clamped into this range.
+constexpr int kMinSide = 16, kMaxSide = 8192;
 
 // Maps object-canvas pixels to frame pixels: the canvas is a plane facing
 // the camera, turned by yaw/pitch/roll about the body centre and projected
@@ -257,6 +259,45 @@ void ApplySensor(cv::Mat& frame, const ViewConditions& v) {
     AddNoise(frame, v.noise_sigma, MixSeed(v.seed, kNoiseSalt));
 }
 
+// A finite value within [lo, hi]; `fallback` for NaN and infinities.
+double Bounded(double v, double lo, double hi, double fallback) {
+  return std::isfinite(v) ? std::clamp(v, lo, hi) : fallback;
+}
+
+// Conditions the renderer can honour: angles short of edge-on, light and
+// noise within what a camera records, bounded work for clutter. Callers may
+// pass anything.
+ViewConditions Sanitized(const ViewConditions& v) {
+  const ViewConditions d;  // canonical defaults
+  ViewConditions out = v;
+  out.yaw_deg = Bounded(v.yaw_deg, -60, 60, 0);
+  out.pitch_deg = Bounded(v.pitch_deg, -60, 60, 0);
+  out.roll_deg = Bounded(v.roll_deg, -180, 180, 0);
+  out.scale = Bounded(v.scale, 0.05, 1.5, d.scale);
+  out.offset_x = Bounded(v.offset_x, -1, 1, 0);
+  out.offset_y = Bounded(v.offset_y, -1, 1, 0);
+  out.gain = Bounded(v.gain, 0, 4, 1);
+  out.bias = Bounded(v.bias, -255, 255, 0);
+  out.color_temp = Bounded(v.color_temp, -1, 1, 0);
+  out.gradient = Bounded(v.gradient, 0, 1, 0);
+  out.shadow = Bounded(v.shadow, 0, 1, 0);
+  out.blur_sigma = Bounded(v.blur_sigma, 0, 20, 0);
+  out.noise_sigma = Bounded(v.noise_sigma, 0, 100, 0);
+  out.jpeg_quality = std::clamp(v.jpeg_quality, 1, 100);
+  out.background = Bounded(v.background, 0, 1, 0);
+  out.clutter = std::clamp(v.clutter, 0, 200);
+  out.occlusion = Bounded(v.occlusion, 0, 0.9, 0);
+  return out;
+}
+
+RenderState Sanitized(const RenderState& s) {
+  RenderState out = s;
+  out.open = Bounded(s.open, 0, 1, 0);
+  out.lift = Bounded(s.lift, 0, 1, 0);
+  out.turn = Bounded(s.turn, -1000, 1000, 0);
+  return out;
+}
+
 }  // namespace
 
 ViewConditions RandomView(uint64_t seed, double difficulty,
@@ -286,14 +327,18 @@ ViewConditions RandomView(uint64_t seed, double difficulty,
   v.background = std::min(1.0, rng.Uniform(0.5, 1.0) * d * 1.5);
   v.clutter =
       static_cast<int>(std::lround(rng.Uniform(0.4, 1.0) * d * r.clutter_max));
-  v.occlusion = rng.Uniform(0, r.occlusion_max * d);
+  // Most encounters are unobstructed; the harder the more often they are not.
+  const bool occluded = rng.Chance(0.2 + 0.5 * d);
+  v.occlusion = occluded ? rng.Uniform(0.25, 1.0) * r.occlusion_max * d : 0.0;
   return v;
 }
 
-cv::Mat Render(const Appearance& appearance, const ViewConditions& view,
-               const RenderState& state, cv::Size size) {
-  size.width = std::max(size.width, 16);
-  size.height = std::max(size.height, 16);
+cv::Mat Render(const Appearance& appearance, const ViewConditions& raw_view,
+               const RenderState& raw_state, cv::Size size) {
+  size.width = std::clamp(size.width, kMinSide, kMaxSide);
+  size.height = std::clamp(size.height, kMinSide, kMaxSide);
+  const ViewConditions view = Sanitized(raw_view);
+  const RenderState state = Sanitized(raw_state);
   const Placement place = Place(appearance, view, state, size);
   const cv::Point2d base =
       (place.Body(0, 1) + place.Body(appearance.aspect, 1)) * 0.5;

@@ -8,6 +8,10 @@
 // its inputs: the same (Appearance, ViewConditions, RenderState, size) gives
 // a bit-identical image.
 //
+// Cost: a 640x480 frame takes a few milliseconds of one core (see
+// `iom-sim-render --bench`); per-thread scratch buffers (scratch.h) are kept
+// between calls.
+//
 // Thread-safety: all functions are reentrant and may run concurrently.
 #ifndef IOM_ROBOT_SIM_RENDER_RENDER_H_
 #define IOM_ROBOT_SIM_RENDER_RENDER_H_
@@ -111,6 +115,10 @@ ViewConditions RandomView(uint64_t seed, double difficulty,
                           const ViewRanges& ranges = {});
 
 // The frame (BGR8, `size`) of `appearance` seen under `view` in `state`.
+// Bit-identical for identical inputs with the same build and OpenCV. Out of
+// range view values are clamped (angles to +/-60 degrees, occlusion to 0.9,
+// clutter to 200, ...), as are open and lift (to [0, 1]); each side of
+// `size` is clamped to [16, 8192].
 cv::Mat Render(const Appearance& appearance, const ViewConditions& view,
                const RenderState& state, cv::Size size = {640, 480});
 

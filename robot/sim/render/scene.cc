@@ -172,6 +172,9 @@ cv::Mat RenderBackground(const ViewConditions& view, cv::Size size,
   const double base = base_y / size.height;
   double floor = rng.Uniform(0.55, 0.8);
   if (support == Support::kFloor) floor = std::clamp(base - 0.03, 0.2, 0.97);
+  // A window sits in the wall, some way above the floor.
+  if (support == Support::kNone)
+    floor = std::max(floor, base + rng.Uniform(0.05, 0.2));
   DrawRoom(p, rng, width, floor, v);
   double stand_lo = floor + 0.02, stand_hi = 1.05;  // where clutter stands
   if (support == Support::kTable && base < 0.97) {

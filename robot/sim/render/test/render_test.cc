@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <thread>
@@ -94,6 +95,30 @@ TEST(RenderTest, EveryTaskRendersAtSeveralDifficulties) {
       EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 15.0) << task << " " << d;
     }
   }
+}
+
+TEST(RenderTest, OutOfRangeConditionsAreClamped) {
+  ViewConditions wild;
+  wild.seed = 1;
+  wild.yaw_deg = 89.9;
+  wild.pitch_deg = -400;
+  wild.scale = 9;
+  wild.offset_x = std::numeric_limits<double>::quiet_NaN();
+  wild.gain = 50;
+  wild.bias = -1000;
+  wild.noise_sigma = 1e6;
+  wild.blur_sigma = std::numeric_limits<double>::infinity();
+  wild.background = 3;
+  wild.clutter = 1 << 30;
+  wild.occlusion = 7;
+  const RenderState open{.open = 5, .turn = -1e9, .lift = -3};
+  for (const std::string& task : AllTasks()) {
+    const cv::Mat img =
+        Render(RandomAppearance(task, 1), wild, open, {320, 240});
+    EXPECT_EQ(img.size(), cv::Size(320, 240)) << task;
+  }
+  EXPECT_EQ(Render(RandomAppearance("door", 1), {}, {}, {1, 0}).size(),
+            cv::Size(16, 16));
 }
 
 TEST(RenderTest, OtherSizesRender) {
