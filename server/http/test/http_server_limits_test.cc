@@ -188,6 +188,49 @@ TEST_F(ServerTest, SlowHeadersAreCutOffWhileOthersAreServed) {
   }
 }
 
+TEST_F(ServerTest, SlowBodyIs408AndCloses) {
+  ServerOptions options = TestOptions();
+  options.body_timeout = seconds(1);
+  StartServer(options);
+  RawSocket s(port_);
+  ASSERT_TRUE(
+      s.Send("POST /v1/upload HTTP/1.1\r\nHost: x\r\n"
+             "Content-Length: 10\r\n\r\nab"));
+  bool eof = false;
+  std::string raw = s.ReadUntilClose(kGenerous, &eof);
+  EXPECT_TRUE(eof);
+  EXPECT_EQ(FirstStatus(raw), 408) << raw;
+  EXPECT_EQ(nlohmann::json::parse(JsonBodyOf(raw))["error"]["code"],
+            "deadline_exceeded");
+}
+
+TEST_F(ServerTest, OverlongTargetIs414Json) {
+  StartServer();
+  std::string raw =
+      RoundTripExpectingClose(port_, "GET /v1/echo/" + std::string(9000, 'a') +
+                                         " HTTP/1.1\r\nHost: x\r\n\r\n");
+  EXPECT_EQ(FirstStatus(raw), 414) << raw.substr(0, 200);
+  EXPECT_EQ(nlohmann::json::parse(JsonBodyOf(raw))["error"]["code"],
+            "payload_too_large");
+}
+
+TEST_F(ServerTest, IdleKeepAliveConnectionYieldsItsWorker) {
+  ServerOptions options = TestOptions();
+  options.worker_threads = 1;
+  options.keep_alive_timeout = seconds(60);  // longer than the client waits
+  StartServer(options);
+  auto idle = Client();
+  idle->set_keep_alive(true);
+  auto res = idle->Get("/v1/echo/first");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  // The only worker now waits on the idle connection; a second client is
+  // served only if that wait gives the worker up.
+  res = Client()->Get("/v1/echo/second");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+}
+
 TEST_F(ServerTest, OverloadedHeavyRequestGets503WithRetryAfter) {
   ServerOptions options = TestOptions();
   options.max_inflight = 1;
