@@ -1,0 +1,127 @@
+# IOM deployment: iomd behind nginx (TLS). Run from this directory:
+#
+#   cp iomd.env.example iomd.env     # then put your token hashes in it
+#   mkdir -p certs                   # tls.crt + tls.key (README.md)
+#   docker compose up -d --build     # iomd + nginx on :443 (and :80)
+#
+# Profiles:
+#   dev  the mock VLM (iom-mock-vlm). Point iomd at it with the override:
+#          docker compose -f docker-compose.yml -f docker-compose.dev.yml \
+#            --profile dev up -d
+#   sim  one evaluation run of the simulator against iomd (needs a token in
+#        IOM_SIM_TOKEN, see README.md):
+#          IOM_SIM_TOKEN=... docker compose --profile sim run --rm sim
+#
+# docker/README.md explains every part; tests/deploy checks this file.
+
+name: iom
+
+x-iom-image: &iom-image
+  image: ${IOM_IMAGE:-iom:latest}
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+    target: runtime
+
+services:
+  iomd:
+    <<: *iom-image
+    # As in the image: iomd with IOM_LISTEN=0.0.0.0:8080 and
+    # IOM_DATA_DIR=/var/lib/iom; options come from iomd.env. Extra
+    # arguments go to iomd: docker compose run --rm iomd --hash-token T
+    entrypoint: ["iomd"]
+    env_file:
+      # Tokens (IOM_TOKENS) and any other IOM_* setting. iomd refuses to
+      # serve 0.0.0.0 without tokens; iomd.env.example sets placeholder
+      # hashes that no token matches, so nothing is open until you replace
+      # them. (IOM_ALLOW_UNAUTHENTICATED_REMOTE=true would serve without
+      # tokens: only on a network you trust completely.)
+      - iomd.env
+    volumes:
+      - iom-data:/var/lib/iom
+    # Not published: clients go through nginx. For a host-local port,
+    # uncomment (loopback only):
+    # ports: ["127.0.0.1:8080:8080"]
+    expose: ["8080"]
+    healthcheck:
+      test: ["CMD", "curl", "-fsS", "-o", "/dev/null", "http://127.0.0.1:8080/readyz"]
+      interval: 10s
+      timeout: 3s
+      start_period: 30s
+      retries: 3
+    # More than iomd's --shutdown-drain-ms (10 s) so SIGTERM can drain and
+    # checkpoint before docker sends SIGKILL.
+    stop_signal: SIGTERM
+    stop_grace_period: 30s
+    restart: unless-stopped
+    ulimits:
+      nofile: {soft: 65536, hard: 65536}
+
+  nginx:
+    image: ${IOM_NGINX_IMAGE:-iom-nginx:latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: nginx
+    ports:
+      - "${IOM_HTTPS_PORT:-443}:443"
+      - "${IOM_HTTP_PORT:-80}:80"
+    volumes:
+      - ./nginx.conf:/etc/nginx/nginx.conf:ro
+      - ./certs:/etc/nginx/certs:ro
+    depends_on:
+      iomd:
+        condition: service_healthy
+        # nginx resolves "iomd" once at start: restart it with iomd.
+        restart: true
+    healthcheck:
+      test: ["CMD", "curl", "-fsS", "-o", "/dev/null", "http://127.0.0.1/readyz"]
+      interval: 30s
+      timeout: 3s
+      retries: 3
+    restart: unless-stopped
+
+  mock-vlm:
+    <<: *iom-image
+    profiles: [dev]
+    entrypoint: []
+    command: ["iom-mock-vlm", "--listen", "0.0.0.0:8000", "--log-level", "info"]
+    expose: ["8000"]
+    healthcheck:
+      test: ["CMD", "curl", "-fsS", "-o", "/dev/null", "http://127.0.0.1:8000/v1/models"]
+      interval: 10s
+      timeout: 3s
+      retries: 3
+
+  sim:
+    <<: *iom-image
+    profiles: [sim]
+    entrypoint: []
+    # The paper's evaluation, small: 10 instances per task, 5 encounters
+    # each. The token needs admin scope (the run deletes the instances it
+    # created); with a write token add --no-cleanup.
+    command:
+      - iom-sim
+      - eval
+      - --server
+      - http://iomd:8080
+      - --tasks
+      - microwave:10,door:10,bottle:10,cabinet:10
+      - --out
+      - /out/report.json
+      - --plot
+      - /out/ops_by_encounter.png
+    environment:
+      IOM_TOKEN: ${IOM_SIM_TOKEN:-}
+    # Writes the report into ./out: create it first (mkdir -p out) and run
+    # as its owner, IOM_SIM_USER=$(id -u):$(id -g).
+    user: "${IOM_SIM_USER:-10001:10001}"
+    volumes:
+      - ./out:/out
+    depends_on:
+      iomd:
+        condition: service_healthy
+    restart: "no"
+
+volumes:
+  iom-data:
