@@ -2,6 +2,18 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mock_vlm/CMakeLists.txt)
   add_subdirectory(mock_vlm)
 endif()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/deploy/CMakeLists.txt)
-  add_subdirectory(deploy)
+# Shared test support: a real iomd child process, synthetic camera frames.
+if(IOM_BUILD_TESTS)
+  add_library(iom_test_support STATIC support/child_process.cc
+                                      support/daemon_process.cc
+                                      support/scenes.cc)
+  target_link_libraries(iom_test_support PUBLIC ${OpenCV_LIBS})
+  target_compile_definitions(iom_test_support PUBLIC
+    IOM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 endif()
+
+foreach(dir integration fault contract fuzz deploy)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
