@@ -385,8 +385,9 @@ paths:
       summary: Register or replace a task (stored; survives restarts)
       description: >-
         Scope admin. The body is a task model (DESIGN.md §3); its name, if
-        given, must equal the path's (else 422). Invalid models answer 422
-        (or 400 when not a JSON object).
+        given, must equal the path's (else 422). A malformed model (not an
+        object, a missing or unknown field, a wrong type) answers 400; wrong
+        values (an op a procedure lacks, an unreachable goal) answer 422.
       parameters:
         - $ref: "#/components/parameters/Name"
       requestBody:

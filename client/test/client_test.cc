@@ -20,14 +20,28 @@ std::string TestImage(const std::string& name) {
   return ReadFile(std::string(IOM_CLIENT_TEST_DATA) + "/" + name);
 }
 
+RecallRequest ByImage(const std::string& image, const std::string& robot = "") {
+  RecallRequest r;
+  r.task = "microwave";
+  r.image = image;
+  r.robot_id = robot;
+  return r;
+}
+
+RecallRequest ByKey(const std::string& key) {
+  RecallRequest r;
+  r.task = "microwave";
+  r.object_key = key;
+  return r;
+}
+
 class ClientTest : public ::testing::Test {
  protected:
   void SetUp() override {
     std::string error;
     daemon_ = IomdProcess::Start({}, &error);
     ASSERT_TRUE(daemon_) << error;
-    client_ =
-        std::make_unique<Client>(ClientOptions{.base_url = daemon_->url()});
+    client_ = std::make_unique<Client>(daemon_->url());
   }
 
   // An encounter on an instance named only by its object key (no image):

@@ -179,7 +179,8 @@ TEST_F(IomctlTest, RecallTasksBackup) {
   EXPECT_NE(show.out.find("HIDDEN STATE"), std::string::npos) << show.out;
 
   const std::string dir = testing::MakeTempDir();
-  ASSERT_TRUE(testing::WriteFile(dir + "/t.json", R"({"name": "ctl-box",
+  ASSERT_TRUE(testing::WriteFile(
+      dir + "/t.json", R"({"name": "ctl-box", "instruction": "open the box",
     "variables": {"open": {"values": [false, true], "initial": false}},
     "operations": {"lift-lid": {"effects": {"open": true}}},
     "goal": {"open": true}})"));

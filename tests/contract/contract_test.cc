@@ -63,7 +63,7 @@ std::set<Route> DocumentedRoutes(const std::string& yaml) {
 
 // server.Route("METHOD", "/path", ...) calls, across line breaks.
 std::set<Route> RegisteredRoutes(const std::string& source) {
-  static const std::regex kRoute(R"(Route\(\s*"([A-Z]+)",\s*"(/[^"]*)")");
+  static const std::regex kRoute(R"re(Route\(\s*"([A-Z]+)",\s*"(/[^"]*)")re");
   std::set<Route> routes;
   for (auto it = std::sregex_iterator(source.begin(), source.end(), kRoute);
        it != std::sregex_iterator(); ++it) {
