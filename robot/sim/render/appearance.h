@@ -20,9 +20,9 @@
 //   cabinet         drawer/door layout     drawers           top drawer height
 //   pen             barrel profile         grip rings        cap length
 //   pressure-cooker pot handles            -                 lid height
-//   coffee-machine  tank position          buttons           head height
-//   window          casement/sliding       panes per sash    sash division
-//   lamp            shade shape            -                 stem height
+//   coffee-machine  side tank/top tank/hopper  buttons       head height
+//   window          casement/pair/sliding  panes per sash    sash division
+//   lamp            shade shape            -                 shade height
 //   safe            dial or keypad         keypad keys       door inset
 //
 // Any other task name gets a generic boxed appliance, so tasks registered at

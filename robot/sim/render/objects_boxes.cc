@@ -74,8 +74,7 @@ void MicrowavePanel(Painter& p, const Appearance& a, const cv::Rect2d& r,
   }
 }
 
-void MicrowaveDoor(Painter& p, const Appearance& a, const cv::Rect2d& door,
-                   const RenderState& s) {
+void MicrowaveDoor(Painter& p, const Appearance& a, const cv::Rect2d& door) {
   p.Fill(RectPoly(door, 0.02),
          Surface{a.panel, a.panel_texture, Shading::kFlat}, a.detail_seed);
   const cv::Rect2d win(door.x + 0.08, door.y + 0.08, door.width - 0.3,
@@ -106,7 +105,6 @@ void MicrowaveDoor(Painter& p, const Appearance& a, const cv::Rect2d& door,
   if (a.handle == HandleStyle::kBar || a.handle == HandleStyle::kRecessed) {
     DrawHandle(p, a.handle, grip, 0.55 * a.handle_size, true, a.accent);
   }
-  (void)s;
 }
 
 }  // namespace
@@ -129,7 +127,7 @@ void DrawMicrowave(Painter& p, const Appearance& a, const RenderState& s) {
            Mix(a.glass, kWhite, 0.5));
   }
   DrawSwing(p, door, true, s.open, Shade(a.panel, 0.7), [&](Painter& q) {
-    MicrowaveDoor(q, a, door, s);
+    MicrowaveDoor(q, a, door);
     DrawMarks(q, a);
   });
 }

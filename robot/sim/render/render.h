@@ -10,7 +10,8 @@
 //
 // Cost: a 640x480 frame takes a few milliseconds of one core (see
 // `iom-sim-render --bench`); per-thread scratch buffers (scratch.h) are kept
-// between calls.
+// between calls, and the first noisy frame in a process builds a shared
+// 4 MB sensor-noise field once.
 //
 // Thread-safety: all functions are reentrant and may run concurrently.
 #ifndef IOM_ROBOT_SIM_RENDER_RENDER_H_
@@ -30,22 +31,26 @@ namespace iom::sim {
 // encounter, so the simulator can emit a frame after each operation. Fields
 // a task has no part for are ignored:
 //
-//   task             open            turn                lift     released
-//   microwave        door            timer knob          -        release
-//   button door             leaf            handle              -        lock
-//   bottle           -               cap                 cap      -
-//   cabinet          top drawer      -                   -        lock
-//   pen              -               cap                 cap      -
-//   pressure-cooker  -               lid                 lid      valve
-//   coffee-machine   top lid         knob                -        -
-//   window           sash            handle              -        -
-//   lamp             -               switch knob         -        -
-//   safe             door            dial                -        handle
+//   task             open          turn          lift     released
+//   microwave        door          timer knob    -        release button
+//   door             leaf          handle        -        lock
+//   bottle           -             cap           cap      -
+//   cabinet          top drawer    -             -        lock
+//   pen              -             cap           cap      -
+//   pressure-cooker  -             lid           lid      valve
+//   coffee-machine   top lid       knob          -        -
+//   window           sash          handle        -        -
+//   lamp             -             switch knob   -        -
+//   safe             door          dial          -        handle
+//   (other tasks)    front panel   handle        -        -
 //
-// light_on lights a lamp or an appliance's power light and display.
-// Handles travel about an eighth of a turn (turn = +/-0.125); caps and lids
-// show every multiple of 1/8 turn distinctly; a cap turned but not lifted
-// sits visibly (a hairline) higher.
+// light_on lights a lamp, a coffee machine's power light and display, or a
+// microwave's cavity. Parts a particular model lacks (a microwave with a
+// keypad has no timer knob; a keypad safe has no dial and shows `released`
+// on its display) leave the field without effect. Handles travel about an
+// eighth of a turn (turn = +/-0.125); caps and lids carry ridges, marks or a
+// clip that travel round with the turn; a bottle cap turned but not lifted
+// sits a hairline higher, as an unscrewed cap does.
 struct RenderState {
   double open = 0.0;  // 0 closed .. 1 fully open
   double turn = 0.0;  // in turns, positive clockwise as seen from the front

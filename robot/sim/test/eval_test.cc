@@ -20,9 +20,10 @@ class EvalTest : public ::testing::Test {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     dirs_.push_back(dir);
-    daemons_.push_back(std::make_unique<iom::testing::DaemonProcess>(
-        iom::testing::DaemonOptions{.data_dir = (dir / "data").string(),
-                                    .log_path = (dir / "iomd.log").string()}));
+    iom::testing::DaemonOptions options;
+    options.data_dir = (dir / "data").string();
+    options.log_path = (dir / "iomd.log").string();
+    daemons_.push_back(std::make_unique<iom::testing::DaemonProcess>(options));
     EXPECT_TRUE(daemons_.back()->Start()) << daemons_.back()->Log();
     return daemons_.back()->url();
   }
