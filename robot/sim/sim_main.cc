@@ -55,8 +55,10 @@ int RunEval(iom::sim::EvalConfig config, const std::string& server,
             const std::string& plot_path) {
   std::unique_ptr<iom::client::Client> client;
   if (!server.empty()) {
-    client = std::make_unique<iom::client::Client>(
-        iom::client::ClientOptions{.base_url = server, .token = token});
+    iom::client::ClientOptions options;
+    options.base_url = server;
+    options.token = token;
+    client = std::make_unique<iom::client::Client>(options);
   } else {
     std::erase(config.variants, "IOM");
   }

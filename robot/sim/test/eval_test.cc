@@ -32,7 +32,9 @@ class EvalTest : public ::testing::Test {
     for (const auto& d : dirs_) std::filesystem::remove_all(d);
   }
   nlohmann::json Run(const std::string& url, const EvalConfig& config) {
-    client::Client client({.base_url = url});
+    client::ClientOptions options;
+    options.base_url = url;
+    client::Client client(options);
     Evaluator evaluator(config, &client);
     std::vector<TaskReport> reports;
     for (const TaskPlan& plan : config.tasks) {
@@ -54,7 +56,7 @@ TEST_F(EvalTest, IomRecallsAndSavesOperationsDeterministically) {
   config.encounters = 3;
   config.seed = 4;
   config.difficulty = 0.3;
-  const nlohmann::json a = Run(Start("a"), config);
+  nlohmann::json a = Run(Start("a"), config);
   for (const char* task : {"microwave", "door"}) {
     const nlohmann::json& t = a["tasks"][task];
     EXPECT_LE(t["IOM"]["ops"].get<double>(), t["Random"]["ops"].get<double>())
@@ -70,7 +72,7 @@ TEST_F(EvalTest, IomRecallsAndSavesOperationsDeterministically) {
   }
   // A fresh daemon and the same seed give the same report.
   nlohmann::json b = Run(Start("b"), config);
-  for (auto* r : {&a, &b}) {
+  for (nlohmann::json* r : std::vector<nlohmann::json*>{&a, &b}) {
     for (auto& [task, t] : (*r)["tasks"].items()) t["IOM"].erase("recall_ms");
   }
   EXPECT_EQ(a, b);

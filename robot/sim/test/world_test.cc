@@ -9,11 +9,19 @@
 namespace iom::sim {
 namespace {
 
+WorldConfig Config(int instances, uint64_t seed, double lookalike = 0) {
+  WorldConfig c;
+  c.instances = instances;
+  c.seed = seed;
+  c.lookalike_share = lookalike;
+  return c;
+}
+
 TEST(WorldTest, SameSeedSameWorld) {
   const Task door = *BuiltinTask("door");
-  const auto a = MakeWorld(door, {.instances = 30, .seed = 5});
-  const auto b = MakeWorld(door, {.instances = 30, .seed = 5});
-  const auto c = MakeWorld(door, {.instances = 30, .seed = 6});
+  const auto a = MakeWorld(door, Config(30, 5));
+  const auto b = MakeWorld(door, Config(30, 5));
+  const auto c = MakeWorld(door, Config(30, 6));
   ASSERT_EQ(a.size(), 30u);
   int differ = 0;
   for (size_t i = 0; i < a.size(); ++i) {
@@ -31,7 +39,7 @@ TEST(WorldTest, SameSeedSameWorld) {
 TEST(WorldTest, LookAlikesAliasEarlierInstances) {
   const Task mw = *BuiltinTask("microwave");
   const auto world =
-      MakeWorld(mw, {.instances = 40, .seed = 3, .lookalike_share = 0.5});
+      MakeWorld(mw, Config(40, 3, 0.5));
   int aliases = 0;
   for (const auto& inst : world) {
     if (inst.looks_like < 0) continue;
