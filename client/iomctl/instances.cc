@@ -157,6 +157,28 @@ int SetProcedure(Context& ctx, int64_t id, const std::string& task,
   return kOk;
 }
 
+struct ProcedureArgs {
+  int64_t id = 0;
+  std::string task;
+  std::vector<std::string> ops;
+};
+
+// procedure set ID TASK OP...
+void AddProcedureCommands(CLI::App& app, Action* action) {
+  auto args = std::make_shared<ProcedureArgs>();
+  CLI::App* proc = app.add_subcommand("procedure", "stored procedures");
+  proc->require_subcommand(1);
+  CLI::App* set = proc->add_subcommand("set", "manual override");
+  set->add_option("ID", args->id, "instance id")->required();
+  set->add_option("TASK", args->task, "task name")->required();
+  set->add_option("OPS", args->ops, "the operations, in order")->required();
+  set->callback([=] {
+    *action = [=](Context& c) {
+      return SetProcedure(c, args->id, args->task, args->ops);
+    };
+  });
+}
+
 }  // namespace
 
 void AddInstanceCommands(CLI::App& app, Action* action) {
@@ -195,16 +217,7 @@ void AddInstanceCommands(CLI::App& app, Action* action) {
   image->callback(
       [=] { *action = [=](Context& c) { return SaveImage(c, *id, *text); }; });
 
-  auto ops = std::make_shared<std::vector<std::string>>();
-  CLI::App* proc = app.add_subcommand("procedure", "stored procedures");
-  proc->require_subcommand(1);
-  CLI::App* set = proc->add_subcommand("set", "manual override");
-  set->add_option("ID", *id, "instance id")->required();
-  set->add_option("TASK", *text, "task name")->required();
-  set->add_option("OPS", *ops, "the operations, in order")->required();
-  set->callback([=] {
-    *action = [=](Context& c) { return SetProcedure(c, *id, *text, *ops); };
-  });
+  AddProcedureCommands(app, action);
 }
 
 }  // namespace iom::ctl

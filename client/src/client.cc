@@ -52,13 +52,14 @@ namespace {
 const char kJson[] = "application/json";
 
 HttpCall Get(std::string path) {
-  return {"GET", std::move(path), "", "", true};
+  return {"GET", std::move(path), "", "", true, true};
 }
 
 HttpCall WithJson(std::string method, std::string path, std::string body,
                   bool idempotent) {
-  return {std::move(method), std::move(path), std::move(body), kJson,
-          idempotent};
+  return {std::move(method), std::move(path),
+          std::move(body),   kJson,
+          idempotent,        true};
 }
 
 std::string InstancePath(int64_t id) {
@@ -161,7 +162,7 @@ Result<StoredProcedure> Client::OverrideProcedure(int64_t instance_id,
 
 Result<void> Client::DeleteInstance(int64_t instance_id) {
   Result<HttpAnswer> answer =
-      impl_->Raw({"DELETE", InstancePath(instance_id), "", "", true});
+      impl_->Raw({"DELETE", InstancePath(instance_id), "", "", true, true});
   if (!answer.ok()) return answer.error();
   return {};
 }
@@ -190,7 +191,9 @@ Result<ProbeStatus> Client::Health() {
 }
 
 Result<ProbeStatus> Client::Ready() {
-  return impl_->Call(Get("/readyz"), internal::DecodeProbeStatus);
+  HttpCall call = Get("/readyz");
+  call.retry = false;  // "not ready" (503) is the answer, not a hiccup
+  return impl_->Call(call, internal::DecodeProbeStatus);
 }
 
 Result<VersionInfo> Client::Version() {

@@ -245,7 +245,7 @@ Result<HttpAnswer> Transport::Send(const HttpCall& call) {
   if (config_error_) return *config_error_;
   for (int attempt = 0;; ++attempt) {
     Attempt a = SendOnce(call);
-    const bool last = attempt >= options_.max_retries;
+    const bool last = !call.retry || attempt >= options_.max_retries;
     if (!a.answer) {
       if (last || !(a.nothing_sent || call.idempotent)) return a.error;
       std::this_thread::sleep_for(Backoff(attempt));

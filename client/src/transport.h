@@ -32,6 +32,8 @@ struct HttpCall {
   // Sending the call twice is harmless, so it may be repeated after a
   // connection failed once the request may have reached the daemon.
   bool idempotent = true;
+  // False: one attempt whatever happens (a probe reports the state now).
+  bool retry = true;
 };
 
 struct HttpAnswer {

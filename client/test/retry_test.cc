@@ -29,7 +29,8 @@ struct Seen {
 // what it saw.
 class FakeServer {
  public:
-  explicit FakeServer(Handler handler) : handler_(std::move(handler)) {
+  explicit FakeServer(Handler handler, int keep_alive_seconds = 10)
+      : handler_(std::move(handler)) {
     auto serve = [this](const httplib::Request& req, httplib::Response& res) {
       int hit;
       {
@@ -43,6 +44,7 @@ class FakeServer {
     };
     server_.set_tcp_nodelay(true);
     server_.set_keep_alive_max_count(1000);  // the default 5 would hide reuse
+    server_.set_keep_alive_timeout(keep_alive_seconds);
     server_.Get(".*", serve);
     server_.Post(".*", serve);
     server_.Put(".*", serve);
@@ -151,6 +153,17 @@ TEST(Retry, DoesNotWaitLongerThanAllowed) {
   EXPECT_EQ(server.seen().size(), 1u);
 }
 
+TEST(Retry, ReadinessIsReportedNotRetried) {
+  FakeServer server([](int, const httplib::Request&, httplib::Response& res) {
+    Busy(res, "0");
+  });
+  Client client(Fast(server.url()));
+  Result<ProbeStatus> r = client.Ready();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().http_status, 503);
+  EXPECT_EQ(server.seen().size(), 1u);
+}
+
 TEST(Retry, EncounterRetriesReuseOneGeneratedIdempotencyKey) {
   FakeServer server(
       [](int hit, const httplib::Request&, httplib::Response& res) {
@@ -240,6 +253,21 @@ TEST(Connections, KeepAliveTokenUserAgentAndPrefix) {
     EXPECT_EQ(s.user_agent, "test-agent/1");
     EXPECT_EQ(s.remote_port, seen[0].remote_port) << "a new connection";
   }
+}
+
+TEST(Connections, IdleConnectionClosedByTheServerIsReplaced) {
+  FakeServer server(
+      [](int, const httplib::Request&, httplib::Response& res) {
+        res.set_content(kHealthy, "application/json");
+      },
+      /*keep_alive_seconds=*/1);
+  ClientOptions o = Fast(server.url());
+  o.max_retries = 0;  // a stale pooled socket must not cost the call
+  Client client(o);
+  ASSERT_TRUE(client.Health().ok());
+  std::this_thread::sleep_for(milliseconds(1600));
+  Result<ProbeStatus> r = client.Health();
+  EXPECT_TRUE(r.ok()) << r.error().ToString();
 }
 
 TEST(Connections, ConcurrentCallsFromManyThreads) {

@@ -27,7 +27,7 @@
 //    generates, the same for every retry of that call). Backup is not
 //    retried then.
 // A DELETE whose first attempt reached the daemon but whose answer was lost
-// reports the retry's 404.
+// reports the retry's 404. Ready() is never retried.
 //
 // Thread-safety: a Client may be shared by any number of threads; calls run
 // concurrently, each on its own connection. The options are fixed at
@@ -117,6 +117,7 @@ class Client {
   // GET /healthz: the process answers.
   Result<ProbeStatus> Health();
   // GET /readyz: the store is open and serving (503 "unavailable" if not).
+  // Never retried: it reports the daemon's state at the time of the call.
   Result<ProbeStatus> Ready();
   // GET /v1/version.
   Result<VersionInfo> Version();
