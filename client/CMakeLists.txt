@@ -53,8 +53,8 @@ install(EXPORT iomTargets NAMESPACE iom:: DESTINATION ${IOM_CMAKE_DIR}
 configure_package_config_file(cmake/iomConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/iomConfig.cmake
   INSTALL_DESTINATION ${IOM_CMAKE_DIR})
-write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/iomConfigVersion.cmake
-  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+write_basic_package_version_file(
+  ${CMAKE_CURRENT_BINARY_DIR}/iomConfigVersion.cmake VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/iomConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/iomConfigVersion.cmake
   DESTINATION ${IOM_CMAKE_DIR} COMPONENT iom_client)
@@ -111,6 +111,13 @@ target_compile_definitions(client_install_test PRIVATE
   IOM_BUILD_DIR="${CMAKE_BINARY_DIR}"
   IOM_CONSUMER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/consumer"
   IOM_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
+# A sanitized archive needs the sanitizer runtime in the consumer's link too.
+if(IOM_SANITIZE)
+  target_compile_definitions(client_install_test PRIVATE
+    IOM_CONSUMER_FLAGS="-fsanitize=${IOM_SANITIZE}")
+else()
+  target_compile_definitions(client_install_test PRIVATE IOM_CONSUMER_FLAGS="")
+endif()
 add_dependencies(client_install_test iom_client)
 if(TARGET iomd)
   add_dependencies(client_install_test iomd)

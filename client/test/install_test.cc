@@ -56,11 +56,13 @@ TEST_F(InstallTest, FindPackageConsumerBuildsAndTalksToTheDaemon) {
   ExpectSelfContained(prefix + "/include");
 
   const std::string build = root_ + "/consumer-build";
-  ProcessResult configure =
-      RunProcess({IOM_CMAKE_COMMAND, "-S", IOM_CONSUMER_DIR, "-B", build,
-                  "-DCMAKE_PREFIX_PATH=" + prefix, "-DCMAKE_BUILD_TYPE=Release",
-                  std::string("-DCMAKE_CXX_COMPILER=") + IOM_CXX_COMPILER},
-                 {});
+  ProcessResult configure = RunProcess(
+      {IOM_CMAKE_COMMAND, "-S", IOM_CONSUMER_DIR, "-B", build,
+       "-DCMAKE_PREFIX_PATH=" + prefix, "-DCMAKE_BUILD_TYPE=Release",
+       std::string("-DCMAKE_CXX_COMPILER=") + IOM_CXX_COMPILER,
+       std::string("-DCMAKE_CXX_FLAGS=") + IOM_CONSUMER_FLAGS,
+       std::string("-DCMAKE_EXE_LINKER_FLAGS=") + IOM_CONSUMER_FLAGS},
+      {});
   ASSERT_EQ(configure.exit_code, 0) << configure.out << configure.err;
   ProcessResult compile = RunProcess({IOM_CMAKE_COMMAND, "--build", build}, {});
   ASSERT_EQ(compile.exit_code, 0) << compile.out << compile.err;
