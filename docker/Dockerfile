@@ -12,8 +12,10 @@ WORKDIR /src
 COPY scripts/install-deps scripts/install-deps
 RUN scripts/install-deps build && rm -rf /var/lib/apt/lists/*
 COPY . .
+# CI builds with -Werror (scripts/build's default); an image build should not
+# fail on a warning that a newer optimisation level brings up.
 RUN BUILD_DIR=/build scripts/build -DIOM_BUILD_TESTS=OFF -DIOM_BUILD_BENCH=OFF \
-      -DCMAKE_BUILD_TYPE=Release \
+      -DCMAKE_BUILD_TYPE=Release -DIOM_WERROR=OFF \
  && cmake --install /build --prefix /opt/iom --strip \
  && install -m 0755 -s /build/bin/iom-sim /build/bin/iom-mock-vlm /opt/iom/bin/ \
  && /opt/iom/bin/iomd --version
