@@ -5,6 +5,7 @@ add_library(iom_recog
   cv_image.cc
   embedder.cc
   features.cc
+  vote_index.cc
   image.cc
   index.cc
   key_view.cc

@@ -16,11 +16,15 @@ namespace {
 // Measured against a chroma-only layout that left out dark and grey pixels
 // (docs/recognition.md): keeping value bins was better both in clutter and
 // under lighting changes.
-constexpr int kHueBins = 12, kSatBins = 3, kValBins = 3;
+constexpr int kHueBins = 18, kSatBins = 4, kValBins = 3;
 // Colour does not need full resolution.
 constexpr int kGlobalMaxSide = 256;
+// Width of the centre weighting, as a fraction of each image side.
+constexpr float kCentreSigma = 0.22f;
+// The same for the keypoint budget (wider: object outlines matter).
+constexpr float kKeypointSigma = 0.3f;
 
-void AddPixel(const cv::Vec3b& hsv, float* hist) {
+void AddPixel(const cv::Vec3b& hsv, float weight, float* hist) {
   const int sb = hsv[1] * kSatBins / 256, vb = hsv[2] * kValBins / 256;
   const float hf = hsv[0] * (kHueBins / 180.0f) - 0.5f;
   const float fl = std::floor(hf);
@@ -28,8 +32,8 @@ void AddPixel(const cv::Vec3b& hsv, float* hist) {
   const int h0 = (static_cast<int>(fl) + kHueBins) % kHueBins;
   const int h1 = (h0 + 1) % kHueBins;
   const int sv = sb * kValBins + vb;
-  hist[h0 * kSatBins * kValBins + sv] += 1.0f - w1;
-  hist[h1 * kSatBins * kValBins + sv] += w1;
+  hist[h0 * kSatBins * kValBins + sv] += weight * (1.0f - w1);
+  hist[h1 * kSatBins * kValBins + sv] += weight * w1;
 }
 
 // Hellinger mapping (square root) then unit length: the dot product of two
@@ -79,17 +83,30 @@ void StoreLocal(const std::vector<cv::KeyPoint>& kps, const cv::Mat& desc,
   }
 }
 
+// Weight of a point by its distance from the image centre (see the colour
+// descriptor: the object sits near the middle of a robot's view).
+float CentreWeight(cv::Point2f p, cv::Size size, float sigma) {
+  const float dx = (p.x - size.width / 2.0f) / (sigma * size.width);
+  const float dy = (p.y - size.height / 2.0f) / (sigma * size.height);
+  return std::exp(-0.5f * (dx * dx + dy * dy));
+}
+
 // Keeps at most max_features keypoints spread over the image: each cell of
 // a grid first keeps its strongest share, then the strongest of the rest
 // fill the budget. Without this, high-contrast clutter (text, checkered
-// cloth) takes the whole budget and the object gets no features.
+// cloth) takes the whole budget and the object gets no features. Cells near
+// the centre get larger shares and the rest is ranked by centre-weighted
+// response, so the budget goes to the object rather than the background.
 void SpreadKeypoints(int max_features, cv::Size size,
                      std::vector<cv::KeyPoint>* kps) {
   if (max_features <= 0 || kps->size() <= static_cast<size_t>(max_features)) {
     return;
   }
   constexpr int kCols = 8, kRows = 6;
-  const size_t quota = std::max(1, max_features / (kCols * kRows) / 2);
+  const float base = std::max(1.0f, max_features / (kCols * kRows) / 2.0f);
+  for (cv::KeyPoint& k : *kps) {
+    k.response *= CentreWeight(k.pt, size, kKeypointSigma);
+  }
   std::sort(kps->begin(), kps->end(),
             [](const cv::KeyPoint& a, const cv::KeyPoint& b) {
               return a.response > b.response;
@@ -101,6 +118,10 @@ void SpreadKeypoints(int max_features, cv::Size size,
         std::clamp(static_cast<int>(k.pt.x * kCols / size.width), 0, kCols - 1);
     const int cy = std::clamp(static_cast<int>(k.pt.y * kRows / size.height), 0,
                               kRows - 1);
+    const cv::Point2f centre((cx + 0.5f) * size.width / kCols,
+                             (cy + 0.5f) * size.height / kRows);
+    const size_t quota = static_cast<size_t>(
+        std::lround(2.0f * base * CentreWeight(centre, size, kKeypointSigma)));
     size_t& n = per_cell[cy * kCols + cx];
     (n++ < quota ? kept : rest).push_back(k);
   }
@@ -134,9 +155,21 @@ std::vector<float> GlobalDescriptor(const cv::Mat& bgr) {
   std::vector<float> hist(kGlobalDims, 0.0f);
   cv::Mat hsv;
   cv::cvtColor(ShrinkToFit(bgr, kGlobalMaxSide), hsv, cv::COLOR_BGR2HSV);
+  // The object a robot is about to handle sits near the middle of its
+  // view: weight pixels by a centred Gaussian so the background, which
+  // changes with every approach, counts for less.
+  const float sx = kCentreSigma * hsv.cols, sy = kCentreSigma * hsv.rows;
+  std::vector<float> wx(hsv.cols);
+  for (int x = 0; x < hsv.cols; ++x) {
+    const float d = (x + 0.5f - hsv.cols / 2.0f) / sx;
+    wx[x] = std::exp(-0.5f * d * d);
+  }
   for (int y = 0; y < hsv.rows; ++y) {
+    const float dy = (y + 0.5f - hsv.rows / 2.0f) / sy;
+    const float wy = std::exp(-0.5f * dy * dy);
     const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < hsv.cols; ++x) AddPixel(row[x], hist.data());
+    for (int x = 0; x < hsv.cols; ++x)
+      AddPixel(row[x], wx[x] * wy, hist.data());
   }
   HellingerNormalize(&hist);
   return hist;

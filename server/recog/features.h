@@ -16,7 +16,7 @@ StatusOr<cv::Mat> ToWorkingImage(const cv::Mat& bgr, const KeyConfig& config);
 // Global colour descriptor of a BGR working image (see features.cc for the
 // layout), L2-normalised.
 std::vector<float> GlobalDescriptor(const cv::Mat& bgr);
-inline constexpr int kGlobalDims = 12 * 3 * 3;
+inline constexpr int kGlobalDims = 18 * 4 * 3;
 
 // Fills width, height, global and the local features of `key` from a BGR
 // working image. Catches cv::Exception.

@@ -6,6 +6,8 @@
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+
+#include "server/recog/vote_index.h"
 #ifdef IOM_HAVE_WECHAT_QRCODE
 #include <opencv2/wechat_qrcode.hpp>
 #endif
@@ -131,6 +133,14 @@ class Recognizer::Impl {
         global_index_(IndexConfig{.dim = kGlobalDims,
                                   .hnsw_min_size = c.hnsw_min_views,
                                   .seed = c.seed}) {
+    if (c.key.local_kind == LocalFeatureKind::kOrb) {
+      vote_index_ = std::make_unique<VoteIndex>(VoteIndexConfig{
+          .descriptor_bytes = DescriptorBytes(LocalFeatureKind::kOrb),
+          .tables = 4,
+          .bits = 16,
+          .max_per_view = 300,
+          .seed = c.seed});
+    }
     verify_.ratio = c.match_ratio;
     verify_.reproj_threshold = c.reproj_threshold_px;
     if (embedder_ != nullptr) {
@@ -173,6 +183,7 @@ class Recognizer::Impl {
   // the indexes, so callers' view ids need no particular range.
   DescriptorIndex global_index_;
   std::unique_ptr<DescriptorIndex> embedding_index_;
+  std::unique_ptr<VoteIndex> vote_index_;  // ORB keys only
   std::unordered_map<uint64_t, ViewPtr> views_;
   std::unordered_map<int64_t, uint64_t> handle_of_view_;
   std::unordered_map<int64_t, std::vector<uint64_t>> views_of_instance_;
@@ -251,6 +262,10 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
       return s;
     }
   }
+  if (vote_index_ != nullptr) {
+    vote_index_->Add(handle, view->key.descriptors.data(),
+                     view->key.keypoints.size());
+  }
   views_.emplace(handle, std::move(view));
   handle_of_view_[view_id] = handle;
   views_of_instance_[instance_id].push_back(handle);
@@ -265,6 +280,7 @@ void Recognizer::Impl::RemoveViewLocked(uint64_t handle) {
   handle_of_view_.erase(view->view_id);
   global_index_.Remove(handle);
   if (embedding_index_ != nullptr) embedding_index_->Remove(handle);
+  if (vote_index_ != nullptr) vote_index_->Remove(handle);
   auto inst = views_of_instance_.find(view->instance_id);
   if (inst == views_of_instance_.end()) return;
   std::erase(inst->second, handle);
@@ -289,6 +305,12 @@ std::vector<ViewPtr> Recognizer::Impl::Shortlist(const KeyView& query) const {
       hits.push_back(n);
     }
   }
+  if (vote_index_ != nullptr && !query.keypoints.empty()) {
+    for (uint64_t label : vote_index_->Search(query.descriptors.data(),
+                                              query.keypoints.size(), k)) {
+      hits.push_back(Neighbour{label, 0.0f});
+    }
+  }
   std::vector<ViewPtr> out;
   out.reserve(hits.size());
   for (const Neighbour& n : hits) {
@@ -310,9 +332,11 @@ Candidate Recognizer::Impl::Score(const KeyView& query,
   }
   const LocalMatch m = VerifyLocal(query, view.key, verify_);
   const ScoreModel& s = config_.score;
-  const double z =
-      s.bias + s.w_global * g + s.w_inliers * std::log1p(m.inliers);
-  return Candidate{view.instance_id, 1.0 / (1.0 + std::exp(-z)), g, m.inliers};
+  const double z = s.bias + s.w_global * g +
+                   s.w_inliers * std::log1p(m.inliers) +
+                   s.w_area * std::log(m.inlier_area + s.area_floor);
+  return Candidate{view.instance_id, 1.0 / (1.0 + std::exp(-z)), g, m.inliers,
+                   m.inlier_area};
 }
 
 Recognition Recognizer::Impl::Recognize(const KeyView& query) const {

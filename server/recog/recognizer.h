@@ -8,7 +8,8 @@
 //   2. verify each with local-feature matching and a homography
 //      (USAC MAGSAC++), counting inliers;
 //   3. fuse global similarity g and inliers n into one calibrated score
-//      p = 1 / (1 + exp(-(bias + w_global*g + w_inliers*ln(1+n)))), take the
+//      p = 1 / (1 + exp(-(bias + w_global*g + w_inliers*ln(1+n) +
+//      w_area*ln(a + floor)))), a the inliers' share of the frame, take the
 //      best view per instance, and call a hit when the best instance's p
 //      reaches `accept_threshold`. Otherwise it is a miss (unknown object):
 //      an unknown recalled as a known instance costs more than a miss.
@@ -44,9 +45,14 @@ namespace iom::recog {
 // COIL development set, all four variants
 // (iom-recog-bench --quick --calibrate; docs/recognition.md).
 struct ScoreModel {
-  double bias = -1.345;
-  double w_global = 1.989;
-  double w_inliers = 1.937;
+  double bias = -7.601;
+  double w_global = 4.175;
+  double w_inliers = 2.985;
+  // Inliers confined to a small patch (a keypad, a logo, floor tiles many
+  // objects share) are weaker evidence: the term is ln(area + area_floor)
+  // with area the inliers' bounding box over the frame.
+  double w_area = 0.853;
+  double area_floor = 0.005;
 };
 
 struct RecognizerConfig {
@@ -57,7 +63,7 @@ struct RecognizerConfig {
   // threshold with zero false accepts on the development set: an unknown
   // object recalled as a known one costs more than a miss. Lower it to
   // trade false accepts for recall (the sweep in docs/recognition.md).
-  double accept_threshold = 0.99;
+  double accept_threshold = 0.9;
   int shortlist_size = 16;  // stored views verified per query
   int max_candidates = 5;   // runners-up reported
   size_t hnsw_min_views = 50'000;
@@ -100,6 +106,7 @@ struct Candidate {
   // The evidence behind the score, from the instance's best view.
   double global_similarity = 0;
   int inliers = 0;
+  double inlier_area = 0;  // share of the frame the inliers span
 };
 
 struct Recognition {

@@ -21,6 +21,7 @@ struct VerifyConfig {
 struct LocalMatch {
   int matches = 0;  // putative matches passing the ratio test
   int inliers = 0;  // consistent with one homography (0 below min_inliers)
+  double inlier_area = 0;  // bounding box of the inliers / query frame area
 };
 
 // Matches query descriptors against stored ones and counts the matches
