@@ -23,7 +23,7 @@ void Text(cv::Mat& img, const std::string& s, cv::Point at, double size = 0.45,
 void Panel(cv::Mat& img, const TaskReport& t, cv::Rect box) {
   cv::rectangle(img, box, cv::Scalar(180, 180, 180));
   Text(img, t.task, {box.x + 8, box.y + 20}, 0.6);
-  const cv::Rect plot(box.x + 45, box.y + 35, box.width - 60, box.height - 110);
+  const cv::Rect plot(box.x + 45, box.y + 35, box.width - 60, box.height - 145);
   double max_ops = 1;
   size_t n = 0;
   for (const auto& [name, s] : t.variants) {
@@ -65,8 +65,16 @@ void Panel(cv::Mat& img, const TaskReport& t, cv::Rect box) {
     char label[96];
     std::snprintf(label, sizeof(label), "%-6s ops %.2f  success %.2f",
                   name.c_str(), s.RepeatOps(), s.RepeatSuccess());
-    Text(img, label, {box.x + 10, box.br().y - 52 + 16 * row}, 0.42, color);
+    Text(img, label, {box.x + 10, box.br().y - 84 + 16 * row}, 0.42, color);
     ++row;
+    if (name == "IOM" && s.recognition.true_hits + s.recognition.misses > 0) {
+      const Recognition& rec = s.recognition;
+      Text(img,
+           "recognition: " + std::to_string(rec.true_hits) + " hits, " +
+               std::to_string(rec.misses) + " misses, " +
+               std::to_string(rec.false_hits) + " false hits",
+           {box.x + 10, box.br().y - 20}, 0.42);
+    }
   }
   if (std::optional<double> r = t.Recovery()) {
     Text(img, "IOM recovers " + std::to_string(static_cast<int>(100 * *r + 0.5)) +
