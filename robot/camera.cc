@@ -1,0 +1,107 @@
+#include "robot/camera.h"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <thread>
+
+namespace iom::robot {
+namespace {
+
+constexpr int kLiveReadAttempts = 20;
+constexpr auto kLiveReadPause = std::chrono::milliseconds(50);
+
+bool AllDigits(const std::string& s) {
+  return !s.empty() && s.size() <= 4 &&
+         std::all_of(s.begin(), s.end(),
+                     [](unsigned char c) { return std::isdigit(c) != 0; });
+}
+
+StatusOr<std::string> Encode(const cv::Mat& frame, const FrameSpec& spec) {
+  cv::Mat out = frame;
+  const int side = std::max(frame.cols, frame.rows);
+  if (spec.max_side > 0 && side > spec.max_side) {
+    const double scale = static_cast<double>(spec.max_side) / side;
+    cv::resize(frame, out, cv::Size(), scale, scale, cv::INTER_AREA);
+  }
+  std::vector<uchar> bytes;
+  const int quality = std::clamp(spec.jpeg_quality, 1, 100);
+  if (!cv::imencode(".jpg", out, bytes, {cv::IMWRITE_JPEG_QUALITY, quality})) {
+    return Internal("camera: JPEG encoding failed");
+  }
+  return std::string(bytes.begin(), bytes.end());
+}
+
+}  // namespace
+
+struct VideoCamera::Capturer {
+  cv::VideoCapture capture;
+};
+
+CameraKind ClassifyCameraSource(const std::string& source) {
+  if (AllDigits(source)) return CameraKind::kDevice;
+  if (source.find("://") != std::string::npos) return CameraKind::kStream;
+  return CameraKind::kFile;
+}
+
+StatusOr<std::unique_ptr<VideoCamera>> VideoCamera::Open(
+    const std::string& source) {
+  if (source.empty()) return InvalidArgument("camera: empty source");
+  const CameraKind kind = ClassifyCameraSource(source);
+  auto capturer = std::make_unique<Capturer>();
+  bool opened = false;
+  if (kind == CameraKind::kDevice) {
+    opened = capturer->capture.open(std::stoi(source));
+  } else if (kind == CameraKind::kFile) {
+    std::error_code ec;
+    if (!std::filesystem::exists(source, ec)) {
+      return NotFound("camera: " + source + ": no such file");
+    }
+    opened = capturer->capture.open(source);
+    if (!opened) {
+      return InvalidArgument("camera: " + source +
+                             ": not a video or image OpenCV can read");
+    }
+  } else {
+    opened = capturer->capture.open(source);
+  }
+  if (!opened) {
+    return Unavailable(std::string("camera: cannot open ") +
+                       (kind == CameraKind::kDevice ? "device " : "stream ") +
+                       source);
+  }
+  if (kind != CameraKind::kFile) {
+    capturer->capture.set(cv::CAP_PROP_BUFFERSIZE, 1);
+  }
+  return std::unique_ptr<VideoCamera>(
+      new VideoCamera(source, kind, std::move(capturer)));
+}
+
+VideoCamera::VideoCamera(std::string source, CameraKind kind,
+                         std::unique_ptr<Capturer> capturer)
+    : source_(std::move(source)), kind_(kind), capturer_(std::move(capturer)) {}
+
+VideoCamera::~VideoCamera() = default;
+
+StatusOr<std::string> VideoCamera::Capture(const FrameSpec& spec) {
+  cv::Mat frame;
+  if (kind_ == CameraKind::kFile) {
+    if (!capturer_->capture.read(frame) || frame.empty()) {
+      return NotFound("camera: " + source_ + ": no more frames");
+    }
+    return Encode(frame, spec);
+  }
+  for (int attempt = 0; attempt < kLiveReadAttempts; ++attempt) {
+    if (capturer_->capture.read(frame) && !frame.empty()) {
+      return Encode(frame, spec);
+    }
+    std::this_thread::sleep_for(kLiveReadPause);
+  }
+  return Unavailable("camera: " + source_ + " delivers no frames");
+}
+
+}  // namespace iom::robot

@@ -1,0 +1,142 @@
+#include "robot/test/robot_fixture.h"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+
+#include "proto/catalog_lookup.h"
+#include "tests/support/scenes.h"
+
+extern char** environ;
+
+namespace iom::robot::testing {
+
+bool WriteSceneVideo(const std::string& path, int seed, int frames, int w,
+                     int h) {
+  cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 5,
+                         cv::Size(w, h));
+  if (!writer.isOpened()) return false;
+  for (int i = 0; i < frames; ++i) {
+    const std::string jpeg = iom::testing::SceneJpeg(seed, i % 3, w, h);
+    writer.write(cv::imdecode(std::vector<uchar>(jpeg.begin(), jpeg.end()),
+                              cv::IMREAD_COLOR));
+  }
+  return true;
+}
+
+void WriteFile(const std::string& path, const std::string& text,
+               bool executable) {
+  std::ofstream(path, std::ios::binary) << text;
+  if (executable) ::chmod(path.c_str(), 0755);
+}
+
+static std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+int UnusedPort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(addr);
+  int port = 0;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    port = ntohs(addr.sin_port);
+  }
+  ::close(fd);  // bound but never listening: now free, and refusing
+  return port;
+}
+
+CommandResult RunRobot(const std::vector<std::string>& args) {
+  static int counter = 0;
+  const std::string base = (std::filesystem::temp_directory_path() /
+                            ("iom_robot_cmd_" + std::to_string(::getpid()) +
+                             "_" + std::to_string(counter++)))
+                               .string();
+  std::vector<std::string> argv = {std::string(IOM_BIN_DIR) + "/iom-robot"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> ptrs;
+  for (std::string& a : argv) ptrs.push_back(a.data());
+  ptrs.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, (base + ".out").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&actions, 2, (base + ".err").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  pid_t pid = 0;
+  CommandResult result;
+  if (posix_spawn(&pid, argv[0].c_str(), &actions, nullptr, ptrs.data(),
+                  environ) == 0) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  posix_spawn_file_actions_destroy(&actions);
+  result.out = Slurp(base + ".out");
+  result.err = Slurp(base + ".err");
+  std::filesystem::remove(base + ".out");
+  std::filesystem::remove(base + ".err");
+  return result;
+}
+
+void RobotTest::SetUp() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  dir_ = std::filesystem::temp_directory_path() /
+         ("iom_robot_" + std::to_string(::getpid()) + "_" +
+          info->test_suite_name() + "_" + info->name());
+  std::filesystem::remove_all(dir_);
+  std::filesystem::create_directories(dir_);
+}
+
+void RobotTest::TearDown() {
+  daemons_.clear();
+  if (!HasFailure()) std::filesystem::remove_all(dir_);
+}
+
+std::string RobotTest::StartDaemon(const std::string& data) {
+  iom::testing::DaemonOptions options;
+  options.data_dir = Path(data);
+  options.log_path =
+      Path(data + ".iomd." + std::to_string(daemons_.size()) + ".log");
+  daemons_.push_back(std::make_unique<iom::testing::DaemonProcess>(options));
+  EXPECT_TRUE(daemons_.back()->Start()) << daemons_.back()->Log();
+  return daemons_.back()->url();
+}
+
+std::unique_ptr<client::Client> RobotTest::ClientFor(
+    const std::string& url) const {
+  client::ClientOptions options;
+  options.base_url = url;
+  options.max_retries = 1;
+  options.initial_backoff = std::chrono::milliseconds(20);
+  options.connect_timeout = std::chrono::milliseconds(1000);
+  options.read_timeout = std::chrono::milliseconds(10000);
+  return std::make_unique<client::Client>(options);
+}
+
+const Task& RobotTest::Microwave() {
+  if (!microwave_) {
+    StatusOr<Task> task = BuiltinTask("microwave");
+    EXPECT_TRUE(task.ok()) << task.status().ToString();
+    microwave_ = std::make_unique<Task>(std::move(task).value());
+  }
+  return *microwave_;
+}
+
+}  // namespace iom::robot::testing
