@@ -24,6 +24,14 @@ if(TARGET opencv_wechat_qrcode)
   target_compile_definitions(iom_recog PRIVATE IOM_HAVE_WECHAT_QRCODE=1)
 endif()
 target_include_directories(iom_recog SYSTEM PRIVATE /usr/include/hnswlib)
+# hnswlib 0.6.2's SSE prefetch reads one slot past a full upper-layer link
+# list (inside malloc's rounding, so harmless in a release build, but ASan
+# rightly stops there). Under ASan the index is built without the manual
+# vectorization; the search results are the same, only slower.
+if(IOM_SANITIZE MATCHES "address")
+  set_source_files_properties(index.cc PROPERTIES
+    COMPILE_DEFINITIONS NO_MANUAL_VECTORIZATION)
+endif()
 
 iom_test(recog_test
   SOURCES

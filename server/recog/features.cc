@@ -11,7 +11,7 @@ namespace iom::recog {
 namespace {
 
 // Colour descriptor layout: a joint hue × saturation × value histogram of
-// every pixel, 12 × 3 × 3 bins, hue soft-assigned to its two nearest bins
+// every pixel, 18 × 4 × 3 bins, hue soft-assigned to its two nearest bins
 // (hue is circular, and hard boundaries flip under small lighting changes).
 // Measured against a chroma-only layout that left out dark and grey pixels
 // (docs/recognition.md): keeping value bins was better both in clutter and

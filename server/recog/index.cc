@@ -64,6 +64,7 @@ class DescriptorIndex::Impl {
  private:
   std::vector<Neighbour> SearchExact(std::span<const float> q, size_t k) const {
     const Eigen::Index n = static_cast<Eigen::Index>(labels_.size());
+    if (n == 0) return {};  // data_ has no rows yet: the product is invalid
     const Eigen::VectorXf scores =
         data_.leftCols(n).transpose() *
         Eigen::Map<const Eigen::VectorXf>(q.data(), q.size());

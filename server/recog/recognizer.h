@@ -4,7 +4,8 @@
 // (an explicit key) and computes the built-in key view (see key_view.h).
 // Recognize compares a key view with the stored ones in three steps:
 //   1. shortlist the `shortlist_size` most similar stored views by global
-//      descriptor (exact Eigen scan, hnswlib past `hnsw_min_views`);
+//      descriptor (exact Eigen scan, hnswlib past `hnsw_min_views`), plus
+//      as many by shared local features (vote_index.h);
 //   2. verify each with local-feature matching and a homography
 //      (USAC MAGSAC++), counting inliers;
 //   3. fuse global similarity g and inliers n into one calibrated score
@@ -40,10 +41,11 @@
 
 namespace iom::recog {
 
-// Logistic fusion of global similarity and verified inliers. Defaults:
-// maximum-likelihood fit on 7,680 (query, registered object) pairs of the
-// COIL development set, all four variants
-// (iom-recog-bench --quick --calibrate; docs/recognition.md).
+// Logistic fusion of global similarity, verified inliers and their area.
+// Defaults: maximum-likelihood fit on (query, registered instance) pairs of
+// rendered instances of every catalog task, which look like a robot's view
+// (iom-sim-recog-bench --calibrate; docs/recognition.md has the COIL figures
+// of the same model).
 struct ScoreModel {
   double bias = -7.601;
   double w_global = 4.175;

@@ -1,7 +1,6 @@
 # iom_vlm: the VLM client (libcurl) and its prompt builders. Only
 # curl_transport.cc includes <curl/curl.h>.
 add_library(iom_vlm
-  base64.cc
   circuit_breaker.cc
   client.cc
   concurrency_limiter.cc
@@ -18,7 +17,6 @@ target_link_libraries(iom_vlm
 
 iom_test(vlm_test
   SOURCES
-    test/base64_test.cc
     test/circuit_breaker_test.cc
     test/concurrency_limiter_test.cc
     test/config_test.cc

@@ -3,7 +3,7 @@
 #include <cctype>
 #include <utility>
 
-#include "server/vlm/base64.h"
+#include "proto/base64.h"
 #include "server/vlm/prompt_format.h"
 
 namespace iom::vlm {

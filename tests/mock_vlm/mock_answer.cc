@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string_view>
 
-#include "server/vlm/base64.h"
+#include "proto/base64.h"
 #include "server/vlm/prompt_format.h"
 #include "tests/mock_vlm/image_similarity.h"
 
@@ -54,7 +54,9 @@ std::optional<std::string> DecodeDataUrl(std::string_view url) {
   if (url.rfind("data:", 0) != 0 || comma == std::string_view::npos) {
     return std::nullopt;
   }
-  return vlm::Base64Decode(url.substr(comma + 8));
+  StatusOr<std::string> bytes = Base64Decode(url.substr(comma + 8));
+  if (!bytes.ok()) return std::nullopt;
+  return std::move(bytes).value();
 }
 
 std::vector<std::string> Lines(const std::string& text) {

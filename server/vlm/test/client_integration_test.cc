@@ -5,7 +5,7 @@
 #include <mutex>
 #include <vector>
 
-#include "server/vlm/base64.h"
+#include "proto/base64.h"
 #include "server/vlm/test/integration_fixture.h"
 
 namespace iom::vlm::testing {
@@ -50,7 +50,7 @@ TEST_F(ClientTest, SendsAnOpenAiRequestWithSchemaAndKeyframes) {
     ++images;
     const std::string url = part["image_url"]["url"];
     ASSERT_EQ(url.rfind("data:image/jpeg;base64,", 0), 0u);
-    EXPECT_TRUE(Base64Decode(url.substr(23)).has_value());
+    EXPECT_TRUE(Base64Decode(url.substr(23)).ok());
   }
   EXPECT_EQ(images, 6);  // PromptLimits::max_keyframes of 10 frames
 }

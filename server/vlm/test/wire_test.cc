@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "server/vlm/base64.h"
+#include "proto/base64.h"
 
 namespace iom::vlm {
 namespace {
