@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cstring>
+#include <set>
+#include <string>
+#include <vector>
 
 namespace iom {
 
@@ -9,26 +12,38 @@ using json = nlohmann::json;
 
 StatusOr<json> ParseJsonBounded(std::string_view text, int max_depth) {
   bool too_deep = false;
-  auto limit_depth = [&](int depth, json::parse_event_t event, json&) {
-    if ((event == json::parse_event_t::object_start ||
-         event == json::parse_event_t::array_start) &&
+  // Keys seen in each open object: a duplicate key is refused rather than
+  // letting the last one win (two parsers could read different requests).
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  auto check = [&](int depth, json::parse_event_t event, json& parsed) {
+    using Event = json::parse_event_t;
+    if ((event == Event::object_start || event == Event::array_start) &&
         depth > max_depth) {
       too_deep = true;
     }
-    return !too_deep;
+    if (event == Event::object_start) keys.emplace_back();
+    if (event == Event::object_end && !keys.empty()) keys.pop_back();
+    if (event == Event::key && !keys.empty() && duplicate.empty() &&
+        !keys.back().insert(parsed.get<std::string>()).second) {
+      duplicate = parsed.get<std::string>();
+    }
+    return !too_deep && duplicate.empty();
+  };
+  const auto too_deep_error = [&] {
+    return InvalidArgument("JSON nested deeper than " +
+                           std::to_string(max_depth) + " levels");
   };
   try {
-    json parsed = json::parse(text.begin(), text.end(), limit_depth);
-    if (too_deep) {
-      return InvalidArgument("JSON nested deeper than " +
-                             std::to_string(max_depth) + " levels");
+    json parsed = json::parse(text.begin(), text.end(), check);
+    if (too_deep) return too_deep_error();
+    if (!duplicate.empty()) {
+      return InvalidArgument("duplicate key '" + duplicate.substr(0, 64) +
+                             "' in JSON object");
     }
     return parsed;
   } catch (const json::parse_error& e) {
-    if (too_deep) {
-      return InvalidArgument("JSON nested deeper than " +
-                             std::to_string(max_depth) + " levels");
-    }
+    if (too_deep) return too_deep_error();
     return InvalidArgument("malformed JSON at byte " + std::to_string(e.byte));
   } catch (const json::exception& e) {
     return InvalidArgument(std::string("malformed JSON: ") + e.what());

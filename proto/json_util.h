@@ -12,8 +12,8 @@
 
 namespace iom {
 
-// kInvalidArgument for malformed JSON (with the byte offset), invalid UTF-8
-// or nesting deeper than `max_depth`.
+// kInvalidArgument for malformed JSON (with the byte offset), invalid UTF-8,
+// a key repeated within one object, or nesting deeper than `max_depth`.
 StatusOr<nlohmann::json> ParseJsonBounded(std::string_view text,
                                           int max_depth = 32);
 

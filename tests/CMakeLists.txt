@@ -12,7 +12,7 @@ if(IOM_BUILD_TESTS)
     IOM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 endif()
 
-foreach(dir integration fault contract fuzz deploy)
+foreach(dir integration fault hostile contract fuzz deploy)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

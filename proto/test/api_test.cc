@@ -42,6 +42,15 @@ TEST(JsonUtilTest, BoundsDepthAndReportsOffsets) {
   EXPECT_FALSE(ParseJsonBounded("\"\xff\xfe\"").ok());  // invalid UTF-8
 }
 
+TEST(JsonUtilTest, RefusesDuplicateKeysInAnyObject) {
+  StatusOr<json> dup = ParseJsonBounded(R"({"a":1,"a":2})");
+  ASSERT_FALSE(dup.ok());
+  EXPECT_NE(dup.status().message().find("duplicate key 'a'"), std::string::npos);
+  EXPECT_FALSE(ParseJsonBounded(R"({"x":[{"op":"a","op":"b"}]})").ok());
+  // The same key in sibling or nested objects is fine.
+  EXPECT_TRUE(ParseJsonBounded(R"({"a":{"a":1},"b":[{"a":1},{"a":2}]})").ok());
+}
+
 json Encounter() {
   return {{"task", "microwave"},
           {"first_frame", {{"data", Base64Encode("\xff\xd8 jpeg")}}},

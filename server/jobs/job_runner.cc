@@ -68,7 +68,7 @@ StatusOr<bool> JobRunner::RunOnce() {
 Status JobRunner::Settle(const store::JobRecord& job, const Status& result) {
   if (result.ok()) {
     ++completed_;
-    return store_->Write([&](store::WriteTxn& txn) {
+    return WriteOutcome([&](store::WriteTxn& txn) {
       return txn.FinishJob(job.id, store::JobState::kDone, "");
     });
   }
@@ -81,7 +81,7 @@ Status JobRunner::Settle(const store::JobRecord& job, const Status& result) {
         std::min(options_.backoff_max_ms, options_.backoff_initial_ms << shift);
     spdlog::warn("jobs: job={} kind={} attempt={} retry_in_ms={} error=\"{}\"",
                  job.id, job.kind, job.attempts, delay, result.ToString());
-    return store_->Write([&](store::WriteTxn& txn) {
+    return WriteOutcome([&](store::WriteTxn& txn) {
       return txn.RescheduleJob(job.id, clock_->NowMs() + delay,
                                result.ToString());
     });
@@ -89,13 +89,30 @@ Status JobRunner::Settle(const store::JobRecord& job, const Status& result) {
   ++given_up_;
   spdlog::error("jobs: job={} kind={} attempts={} gave_up error=\"{}\"", job.id,
                 job.kind, job.attempts, result.ToString());
-  IOM_RETURN_IF_ERROR(store_->Write([&](store::WriteTxn& txn) {
+  IOM_RETURN_IF_ERROR(WriteOutcome([&](store::WriteTxn& txn) {
     return txn.FinishJob(job.id, store::JobState::kFailed, result.ToString());
   }));
   if (auto handler = handlers_.find(job.kind); handler != handlers_.end()) {
     handler->second->GiveUp(job, result);
   }
   return Status::Ok();
+}
+
+Status JobRunner::WriteOutcome(
+    const std::function<Status(store::WriteTxn&)>& fn) {
+  // A job whose outcome is never written stays "running" in the store, and
+  // only a restart (RequeueRunningJobs) would pick it up again.
+  for (;;) {
+    Status written = store_->Write(fn);
+    if (written.ok() || !IsRetryable(written.code())) return written;
+    spdlog::warn("jobs: cannot record a job outcome, retrying error=\"{}\"",
+                 written.ToString());
+    std::unique_lock<std::mutex> lock(mu_);
+    if (cv_.wait_for(lock, std::chrono::milliseconds(options_.poll_interval_ms),
+                     [&] { return stopping_; })) {
+      return written;
+    }
+  }
 }
 
 void JobRunner::WorkerLoop() {

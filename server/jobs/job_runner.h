@@ -14,6 +14,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -72,6 +73,9 @@ class JobRunner {
  private:
   void WorkerLoop();
   Status Settle(const store::JobRecord& job, const Status& result);
+  // Writes a job's outcome, retrying every poll interval while the store
+  // fails for a passing reason (disk full, I/O error) and the runner runs.
+  Status WriteOutcome(const std::function<Status(store::WriteTxn&)>& fn);
 
   store::Store* store_;
   const Clock* clock_;

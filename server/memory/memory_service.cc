@@ -116,6 +116,9 @@ StatusOr<json> MemoryService::GetTask(const std::string& name) const {
 StatusOr<json> MemoryService::PutTask(const std::string& name,
                                       const json& body) {
   if (body.is_object() && body.contains("name") && body["name"] != name) {
+    if (!body["name"].is_string()) {
+      return InvalidArgument("name: expected a string");
+    }
     return Unprocessable("name: body names '" +
                          body["name"].get<std::string>() +
                          "' but the path names '" + name + "'");
