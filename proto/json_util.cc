@@ -92,7 +92,9 @@ StatusOr<std::optional<int64_t>> OptionalId(const json& obj,
 
 Status CheckFields(const json& obj, std::initializer_list<const char*> known,
                    std::string_view where) {
-  for (const auto& [key, value] : obj.items()) {
+  for (const auto& item : obj.items()) {
+    // A named copy: clang 14 cannot capture a structured binding.
+    const std::string& key = item.key();
     const bool ok = std::any_of(known.begin(), known.end(),
                                 [&](const char* k) { return key == k; });
     if (!ok) {
