@@ -22,17 +22,26 @@ target_link_libraries(iom_robot
 add_executable(iom-robot main.cc cli.cc)
 target_link_libraries(iom-robot PRIVATE iom_robot CLI11::CLI11 spdlog::spdlog)
 
+# Every robot test's suite is named Robot*: `ctest -R '^Robot'` runs them.
+# (iom_test's LABELS takes a single label.)
+# Without a daemon: the camera on generated videos, the executors against
+# real commands and a loopback HTTP skill endpoint, the spool on disk.
 iom_test(robot_test
   SOURCES test/camera_test.cc test/executor_test.cc test/spool_test.cc
-          test/encounter_test.cc test/cli_test.cc test/robot_fixture.cc
+          test/robot_fixture.cc
+  LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${OpenCV_LIBS}
+       spdlog::spdlog
+  LABELS unit)
+# Against real iomd processes: the encounter loop and the iom-robot binary.
+iom_test(robot_integration_test
+  SOURCES test/encounter_test.cc test/embedding_test.cc test/cli_test.cc
+          test/robot_fixture.cc
   LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${OpenCV_LIBS}
        spdlog::spdlog
   LABELS integration)
-if(TARGET robot_test)
-  add_dependencies(robot_test iom-robot)
+if(TARGET robot_integration_test)
+  add_dependencies(robot_integration_test iom-robot)
   if(TARGET iomd)
-    add_dependencies(robot_test iomd)
+    add_dependencies(robot_integration_test iomd)
   endif()
-  target_compile_definitions(robot_test PRIVATE
-    IOM_ROBOT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
 endif()

@@ -50,6 +50,15 @@ CameraKind ClassifyCameraSource(const std::string& source) {
 
 StatusOr<std::unique_ptr<VideoCamera>> VideoCamera::Open(
     const std::string& source) {
+  try {
+    return OpenUnguarded(source);
+  } catch (const std::exception& e) {  // cv::Exception included
+    return Unavailable("camera: cannot open " + source + ": " + e.what());
+  }
+}
+
+StatusOr<std::unique_ptr<VideoCamera>> VideoCamera::OpenUnguarded(
+    const std::string& source) {
   if (source.empty()) return InvalidArgument("camera: empty source");
   const CameraKind kind = ClassifyCameraSource(source);
   auto capturer = std::make_unique<Capturer>();
@@ -88,6 +97,14 @@ VideoCamera::VideoCamera(std::string source, CameraKind kind,
 VideoCamera::~VideoCamera() = default;
 
 StatusOr<std::string> VideoCamera::Capture(const FrameSpec& spec) {
+  try {
+    return CaptureUnguarded(spec);
+  } catch (const std::exception& e) {  // cv::Exception included
+    return Unavailable("camera: " + source_ + ": " + e.what());
+  }
+}
+
+StatusOr<std::string> VideoCamera::CaptureUnguarded(const FrameSpec& spec) {
   cv::Mat frame;
   if (kind_ == CameraKind::kFile) {
     if (!capturer_->capture.read(frame) || frame.empty()) {

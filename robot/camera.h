@@ -55,6 +55,11 @@ class VideoCamera final : public FrameSource {
   struct Capturer;
   VideoCamera(std::string source, CameraKind kind,
               std::unique_ptr<Capturer> capturer);
+  // The work of Open and Capture, which turn OpenCV's exceptions into
+  // statuses.
+  static StatusOr<std::unique_ptr<VideoCamera>> OpenUnguarded(
+      const std::string& source);
+  StatusOr<std::string> CaptureUnguarded(const FrameSpec& spec);
 
   std::string source_;
   CameraKind kind_;

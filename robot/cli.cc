@@ -106,6 +106,9 @@ Status Prepare(const RunArgs& args, Setup& s) {
   IOM_ASSIGN_OR_RETURN(s.spool, Spool::Open(args.spool));
   ExecutorOptions exec;
   exec.op_timeout = std::chrono::milliseconds(args.op_timeout_ms);
+  for (const std::string& spec : args.op_timeouts) {
+    IOM_RETURN_IF_ERROR(AddOpTimeout(spec, exec));
+  }
   IOM_ASSIGN_OR_RETURN(s.executor, MakeExecutor(args.executor, exec));
   IOM_ASSIGN_OR_RETURN(s.camera, VideoCamera::Open(args.camera));
   const std::string cache =
@@ -143,7 +146,8 @@ int Run(const RunArgs& args) {
   nlohmann::json out = ReportJson(*report);
   StatusOr<std::vector<std::string>> pending = s.spool->Pending();
   out["spool_pending"] = pending.ok() ? static_cast<int>(pending->size()) : -1;
-  std::cout << out.dump(2) << std::endl;
+  std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+            << std::endl;
   return ExitCodeFor(*report);
 }
 
@@ -159,7 +163,8 @@ int Flush(const FlushArgs& args) {
                         {"rejected", stats.rejected},
                         {"last_error", stats.last_error},
                         {"auth_failed", stats.auth_failed}};
-  std::cout << out.dump(2) << std::endl;
+  std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+            << std::endl;
   if (stats.rejected > 0) return kRejected;
   if (stats.kept > 0 || !stats.last_error.empty()) return kSpooled;
   return kOk;

@@ -9,6 +9,7 @@
 #define IOM_ROBOT_CLI_H_
 
 #include <string>
+#include <vector>
 
 namespace iom::robot::cli {
 
@@ -36,6 +37,7 @@ struct RunArgs {
   std::string robot_id;    // default: the host name
   std::string object_key;
   int op_timeout_ms = 30000;
+  std::vector<std::string> op_timeouts;  // "OP=MS", over op_timeout_ms
   int max_frames = 8;
   int max_ops = 12;
   int recall_timeout_ms = 2000;

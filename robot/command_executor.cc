@@ -179,11 +179,12 @@ SkillResult CommandExecutor::Run(const SkillRequest& request) {
     failed.detail = "cannot start " + argv[0] + ": " + std::strerror(rc);
     return failed;
   }
-  return Wait(pid);
+  return Wait(pid, options_.TimeoutFor(request.op));
 }
 
-SkillResult CommandExecutor::Wait(int pid) const {
-  const auto deadline = Clock::now() + options_.op_timeout;
+SkillResult CommandExecutor::Wait(int pid,
+                                  std::chrono::milliseconds timeout) const {
+  const auto deadline = Clock::now() + timeout;
   auto pause = std::chrono::milliseconds(1);
   int status = 0;
   while (true) {
@@ -199,7 +200,7 @@ SkillResult CommandExecutor::Wait(int pid) const {
     pause = std::min(pause * 2, std::chrono::milliseconds(20));
   }
   spdlog::warn("robot: skill pid={} ran past {} ms; stopping it", pid,
-               options_.op_timeout.count());
+               timeout.count());
   ::kill(-pid, SIGTERM);
   const auto grace_end = Clock::now() + options_.kill_grace;
   while (::waitpid(pid, &status, WNOHANG) == 0 && Clock::now() < grace_end) {
@@ -209,8 +210,7 @@ SkillResult CommandExecutor::Wait(int pid) const {
   ::waitpid(pid, &status, 0);
   SkillResult result;
   result.timed_out = true;
-  result.detail =
-      "timed out after " + std::to_string(options_.op_timeout.count()) + " ms";
+  result.detail = "timed out after " + std::to_string(timeout.count()) + " ms";
   return result;
 }
 

@@ -10,8 +10,9 @@
 // and stdout redirected to stderr (iom-robot's stdout is its JSON report).
 //
 // Exit status: 0 succeeded, 1 failed, anything else (or a signal) unknown.
-// Past options.op_timeout the command's process group gets SIGTERM, then
-// SIGKILL after kill_grace, and the outcome is unknown (timed_out).
+// Past its timeout (options.TimeoutFor(op)) the command's process group gets
+// SIGTERM, then SIGKILL after kill_grace, and the outcome is unknown
+// (timed_out).
 //
 // Thread-safety: Run may be called from one thread at a time.
 #ifndef IOM_ROBOT_COMMAND_EXECUTOR_H_
@@ -41,8 +42,8 @@ class CommandExecutor final : public SkillExecutor {
   CommandExecutor(std::string command_template, std::vector<std::string> argv,
                   ExecutorOptions options);
   std::vector<std::string> BuildArgv(const SkillRequest& request) const;
-  // Waits for `pid` until the op deadline; kills its group past it.
-  SkillResult Wait(int pid) const;
+  // Waits for `pid` up to `timeout`; kills its group past it.
+  SkillResult Wait(int pid, std::chrono::milliseconds timeout) const;
 
   std::string template_;
   std::vector<std::string> argv_template_;

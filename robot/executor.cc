@@ -1,5 +1,6 @@
 #include "robot/executor.h"
 
+#include <algorithm>
 #include <cctype>
 
 #include "robot/command_executor.h"
@@ -20,10 +21,36 @@ bool IsSafeSkillToken(const std::string& value) {
   return true;
 }
 
+Status AddOpTimeout(const std::string& spec, ExecutorOptions& options) {
+  const size_t eq = spec.find('=');
+  const std::string op = spec.substr(0, eq);
+  if (eq == std::string::npos || !IsSafeSkillToken(op)) {
+    return InvalidArgument("executor: expected OP=MS as an op timeout, got '" +
+                           spec + "'");
+  }
+  const std::string ms = spec.substr(eq + 1);
+  if (ms.empty() || ms.size() > 9 ||
+      !std::all_of(ms.begin(), ms.end(),
+                   [](unsigned char c) { return std::isdigit(c) != 0; }) ||
+      std::stol(ms) <= 0) {
+    return InvalidArgument("executor: the timeout of " + op +
+                           " must be a positive number of ms, got '" + ms +
+                           "'");
+  }
+  options.op_timeouts[op] = std::chrono::milliseconds(std::stol(ms));
+  return Status::Ok();
+}
+
 StatusOr<std::unique_ptr<SkillExecutor>> MakeExecutor(
     const std::string& spec, const ExecutorOptions& options) {
   if (options.op_timeout.count() <= 0) {
     return InvalidArgument("executor: the op timeout must be positive");
+  }
+  for (const auto& [op, timeout] : options.op_timeouts) {
+    if (timeout.count() <= 0) {
+      return InvalidArgument("executor: the timeout of " + op +
+                             " must be positive");
+    }
   }
   const size_t colon = spec.find(':');
   const std::string scheme = spec.substr(0, colon);

@@ -22,6 +22,7 @@
 #define IOM_ROBOT_EXECUTOR_H_
 
 #include <chrono>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,8 +54,20 @@ struct ExecutorOptions {
   // kill_grace); an HTTP skill's request is abandoned. Either way the
   // outcome is unknown.
   std::chrono::milliseconds op_timeout{30000};
+  // Op-specific timeouts, over op_timeout ("open-door" -> 60 s for a slow
+  // arm motion).
+  std::map<std::string, std::chrono::milliseconds> op_timeouts;
   std::chrono::milliseconds kill_grace{500};
+
+  std::chrono::milliseconds TimeoutFor(const std::string& op) const {
+    auto it = op_timeouts.find(op);
+    return it == op_timeouts.end() ? op_timeout : it->second;
+  }
 };
+
+// Reads an "OP=MS" op timeout (the --op-timeout flag) into `options`;
+// kInvalidArgument for a bad op name or a non-positive time.
+Status AddOpTimeout(const std::string& spec, ExecutorOptions& options);
 
 class SkillExecutor {
  public:

@@ -36,25 +36,41 @@ StatusOr<std::unique_ptr<HttpSkillExecutor>> HttpSkillExecutor::Create(
   c.set_write_timeout(connect);
   const std::string path = m[2].matched ? m[2].str() : "/";
   return std::unique_ptr<HttpSkillExecutor>(
-      new HttpSkillExecutor(url, path, std::move(connection)));
+      new HttpSkillExecutor(url, path, std::move(connection), options));
 }
 
 HttpSkillExecutor::HttpSkillExecutor(std::string url, std::string path,
-                                     std::unique_ptr<Connection> connection)
+                                     std::unique_ptr<Connection> connection,
+                                     ExecutorOptions options)
     : url_(std::move(url)),
       path_(std::move(path)),
+      options_(std::move(options)),
       connection_(std::move(connection)) {}
 
 HttpSkillExecutor::~HttpSkillExecutor() = default;
 
 SkillResult HttpSkillExecutor::Run(const SkillRequest& request) {
-  nlohmann::json body = {{"op", request.op},
-                         {"task", request.task},
-                         {"robot_id", request.robot_id},
-                         {"encounter", request.encounter_key},
-                         {"index", request.index}};
-  httplib::Result answer =
-      connection_->client.Post(path_, body.dump(), "application/json");
+  try {
+    return Post(request);
+  } catch (const std::exception& e) {
+    connection_->client.stop();
+    SkillResult result;
+    result.detail = std::string("skill endpoint: ") + e.what();
+    return result;  // it may have been sent: unknown, not "did not run"
+  }
+}
+
+SkillResult HttpSkillExecutor::Post(const SkillRequest& request) {
+  const nlohmann::json body = {{"op", request.op},
+                               {"task", request.task},
+                               {"robot_id", request.robot_id},
+                               {"encounter", request.encounter_key},
+                               {"index", request.index}};
+  connection_->client.set_read_timeout(options_.TimeoutFor(request.op));
+  httplib::Result answer = connection_->client.Post(
+      path_,
+      body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+      "application/json");
   if (answer) return ParseSkillAnswer(answer->status, answer->body);
   SkillResult result;
   const httplib::Error error = answer.error();

@@ -5,12 +5,14 @@
 // (optional: "goal_reached": bool, "detail": string).
 //
 // A refused or failed connection means the skill did not run (`ran` false).
-// Past options.op_timeout the request is abandoned (the connection closed;
-// the endpoint may still be moving) and the outcome is unknown, as it is
-// for a non-2xx answer or a body that is not that JSON.
+// Past the op's timeout (options.TimeoutFor(op), the longest wait for the
+// answer to start or for its next bytes) the request is abandoned (the
+// connection closed; the endpoint may still be moving) and the outcome is
+// unknown, as it is for a non-2xx answer or a body that is not that JSON.
 //
-// The only user of cpp-httplib in robot/ besides its tests. Connections are
-// kept alive with TCP_NODELAY.
+// The only user of cpp-httplib in robot/ besides its tests; nothing it or
+// the JSON library throws leaves Run. Connections are kept alive with
+// TCP_NODELAY.
 //
 // Thread-safety: Run may be called from one thread at a time.
 #ifndef IOM_ROBOT_HTTP_EXECUTOR_H_
@@ -36,10 +38,13 @@ class HttpSkillExecutor final : public SkillExecutor {
  private:
   struct Connection;
   HttpSkillExecutor(std::string url, std::string path,
-                    std::unique_ptr<Connection> connection);
+                    std::unique_ptr<Connection> connection,
+                    ExecutorOptions options);
+  SkillResult Post(const SkillRequest& request);
 
   std::string url_;
   std::string path_;
+  ExecutorOptions options_;
   std::unique_ptr<Connection> connection_;
 };
 

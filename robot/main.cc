@@ -66,6 +66,10 @@ void AddRun(CLI::App& app, RunArgs& a) {
                   "unknown")
       ->check(CLI::Range(1, 3600000))
       ->capture_default_str();
+  run->add_option("--op-timeout", a.op_timeouts,
+                  "OP=MS: a timeout for one op, over --op-timeout-ms "
+                  "(repeatable)")
+      ->allow_extra_args(false);
   run->add_option("--max-frames", a.max_frames,
                   "frames recorded during the encounter (0..32)")
       ->check(CLI::Range(0, 32))

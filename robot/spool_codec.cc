@@ -61,7 +61,8 @@ std::string Spool::Encode(const client::EncounterRequest& request) {
   r["actions"] = request.actions;
   r["success"] = request.success;
   PutOptional(r, "conditioned_on", request.conditioned_on);
-  return nlohmann::json{{"format", kFormat}, {"request", r}}.dump();
+  return nlohmann::json{{"format", kFormat}, {"request", r}}.dump(
+      -1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 StatusOr<client::EncounterRequest> Spool::Decode(const std::string& text) {

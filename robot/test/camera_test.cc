@@ -20,7 +20,7 @@ cv::Size DecodedSize(const std::string& jpeg) {
   return m.size();
 }
 
-TEST(CameraSourceTest, Classifies) {
+TEST(RobotCameraSourceTest, Classifies) {
   EXPECT_EQ(ClassifyCameraSource("0"), CameraKind::kDevice);
   EXPECT_EQ(ClassifyCameraSource("12"), CameraKind::kDevice);
   EXPECT_EQ(ClassifyCameraSource("rtsp://cam/1"), CameraKind::kStream);
@@ -29,9 +29,9 @@ TEST(CameraSourceTest, Classifies) {
   EXPECT_EQ(ClassifyCameraSource("/dev/video2"), CameraKind::kFile);
 }
 
-class CameraTest : public RobotTest {};
+class RobotCameraTest : public RobotTest {};
 
-TEST_F(CameraTest, MissingFileIsAClearError) {
+TEST_F(RobotCameraTest, MissingFileIsAClearError) {
   const std::string path = Path("nowhere.avi");
   StatusOr<std::unique_ptr<VideoCamera>> camera = VideoCamera::Open(path);
   ASSERT_FALSE(camera.ok());
@@ -40,7 +40,7 @@ TEST_F(CameraTest, MissingFileIsAClearError) {
   EXPECT_NE(camera.status().message().find("no such file"), std::string::npos);
 }
 
-TEST_F(CameraTest, FileOpenCvCannotReadIsAClearError) {
+TEST_F(RobotCameraTest, FileOpenCvCannotReadIsAClearError) {
   testing::WriteFile(Path("junk.avi"), "this is not a video");
   StatusOr<std::unique_ptr<VideoCamera>> camera =
       VideoCamera::Open(Path("junk.avi"));
@@ -49,9 +49,9 @@ TEST_F(CameraTest, FileOpenCvCannotReadIsAClearError) {
   EXPECT_NE(camera.status().message().find("junk.avi"), std::string::npos);
 }
 
-TEST_F(CameraTest, FramesAreDownscaledJpegsUntilTheFileEnds) {
+TEST_F(RobotCameraTest, FramesAreDownscaledJpegsUntilTheFileEnds) {
   const std::string video = Path("big.avi");
-  ASSERT_TRUE(testing::WriteSceneVideo(video, 3, 4, 1280, 960));
+  ASSERT_TRUE(testing::WriteCoilVideo(video, 5, 4, 1280, 960));
   StatusOr<std::unique_ptr<VideoCamera>> camera = VideoCamera::Open(video);
   ASSERT_TRUE(camera.ok()) << camera.status().ToString();
   EXPECT_EQ((*camera)->kind(), CameraKind::kFile);

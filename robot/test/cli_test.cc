@@ -14,13 +14,12 @@ namespace {
 
 using testing::RunRobot;
 
-class CliTest : public testing::RobotTest {
+class RobotCliTest : public testing::RobotTest {
  protected:
   void SetUp() override {
     RobotTest::SetUp();
-    ASSERT_TRUE(testing::WriteSceneVideo(Path("approach.avi"), 21, 10));
+    ASSERT_TRUE(testing::WriteCoilVideo(Path("approach.avi"), 7, 10));
     testing::WriteFile(Path("latched.json"), R"({"state": {"latched": true}})");
-    dead_url_ = "http://127.0.0.1:" + std::to_string(testing::UnusedPort());
   }
   std::vector<std::string> DryRun(const std::string& url) {
     return {"run",          "--dry-run",
@@ -47,12 +46,12 @@ class CliTest : public testing::RobotTest {
     return out;
   }
   // An address where nothing listens.
-  std::string DeadUrl() const { return dead_url_; }
+  std::string DeadUrl() const { return nobody_.url(); }
 
-  std::string dead_url_;
+  testing::RefusingPort nobody_;
 };
 
-TEST_F(CliTest, HelpAndUsageErrors) {
+TEST_F(RobotCliTest, HelpAndUsageErrors) {
   testing::CommandResult help = RunRobot({"run", "--help"});
   EXPECT_EQ(help.exit_code, 0);
   for (const char* flag :
@@ -79,7 +78,7 @@ TEST_F(CliTest, HelpAndUsageErrors) {
       << not_dry.err;
 }
 
-TEST_F(CliTest, DryRunProbesThenRecalls) {
+TEST_F(RobotCliTest, DryRunProbesThenRecalls) {
   const std::string url = StartDaemon();
   testing::CommandResult first = RunRobot(DryRun(url));
   ASSERT_EQ(first.exit_code, 0) << first.err;
@@ -104,7 +103,7 @@ TEST_F(CliTest, DryRunProbesThenRecalls) {
   EXPECT_EQ(b["spool_pending"], 0);
 }
 
-TEST_F(CliTest, OutageSpoolsWithTheCachedProbeAndFlushDeliversOnce) {
+TEST_F(RobotCliTest, OutageSpoolsWithTheCachedProbeAndFlushDeliversOnce) {
   // A first run while the daemon is up caches the task model.
   const std::string url = StartDaemon();
   ASSERT_EQ(RunRobot(DryRun(url)).exit_code, 0);

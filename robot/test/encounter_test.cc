@@ -7,13 +7,7 @@
 
 #include <filesystem>
 
-#include "robot/camera.h"
-#include "robot/command_executor.h"
-#include "robot/encounter_runner.h"
-#include "robot/http_executor.h"
-#include "robot/scripted_executor.h"
-#include "robot/spool.h"
-#include "robot/task_source.h"
+#include "robot/iom_robot.h"
 #include "robot/test/robot_fixture.h"
 #include "robot/test/skill_endpoint.h"
 
@@ -48,7 +42,7 @@ class KillingExecutor final : public SkillExecutor {
   iom::testing::DaemonProcess* daemon_;
 };
 
-class EncounterTest : public testing::RobotTest {
+class RobotEncounterTest : public testing::RobotTest {
  protected:
   void Connect(const std::string& url) {
     client_ = ClientFor(url);
@@ -59,7 +53,7 @@ class EncounterTest : public testing::RobotTest {
     ASSERT_TRUE(task.ok()) << task.status().ToString();
     EXPECT_EQ(task->origin, "daemon");
     task_ = std::make_unique<Task>(std::move(task->task));
-    ASSERT_TRUE(testing::WriteSceneVideo(Path("approach.avi"), 11, 12));
+    ASSERT_TRUE(testing::WriteCoilVideo(Path("approach.avi"), 1, 12));
   }
   EncounterReport Run(SkillExecutor* executor, int max_frames = 8,
                       int max_ops = 12) {
@@ -94,7 +88,7 @@ class EncounterTest : public testing::RobotTest {
   std::unique_ptr<Task> task_;
 };
 
-TEST_F(EncounterTest, DryRunProbesThenRecallsWithoutProbing) {
+TEST_F(RobotEncounterTest, DryRunProbesThenRecallsWithoutProbing) {
   Connect(StartDaemon());
   EXPECT_TRUE(std::filesystem::exists(Path("tasks/microwave.json")));
   auto script = ParseScript(R"({"state": {"latched": true}})");
@@ -131,7 +125,7 @@ TEST_F(EncounterTest, DryRunProbesThenRecallsWithoutProbing) {
   EXPECT_EQ(SpoolSize(), 0u);
 }
 
-TEST_F(EncounterTest, DaemonDownMidRunIsSpooledThenDeliveredOnce) {
+TEST_F(RobotEncounterTest, DaemonDownMidRunIsSpooledThenDeliveredOnce) {
   Connect(StartDaemon("data"));
   auto script = ParseScript(R"({"state": {"latched": false}})");
   ASSERT_TRUE(script.ok());
@@ -175,7 +169,7 @@ TEST_F(EncounterTest, DaemonDownMidRunIsSpooledThenDeliveredOnce) {
   EXPECT_EQ(stored->recall_id, report.recall->recall_id);
 }
 
-TEST_F(EncounterTest, HungAndFailingCommandsAreRecoveredFrom) {
+TEST_F(RobotEncounterTest, HungAndFailingCommandsAreRecoveredFrom) {
   Connect(StartDaemon());
   std::filesystem::create_directories(Path("skills"));
   testing::WriteFile(Path("skills/open-door.sh"),
@@ -200,7 +194,7 @@ TEST_F(EncounterTest, HungAndFailingCommandsAreRecoveredFrom) {
   EXPECT_EQ(Stored(report), report.operations);
 }
 
-TEST_F(EncounterTest, HttpSkillFailureGarbageAndSlownessArePosted) {
+TEST_F(RobotEncounterTest, HttpSkillFailureGarbageAndSlownessArePosted) {
   Connect(StartDaemon());
   FakeSkillEndpoint* self = nullptr;
   FakeSkillEndpoint endpoint([&self](const std::string& op, int call,
@@ -230,7 +224,7 @@ TEST_F(EncounterTest, HttpSkillFailureGarbageAndSlownessArePosted) {
   EXPECT_EQ(Stored(report), report.operations);
 }
 
-TEST_F(EncounterTest, EndlessFailuresEndTheEpisodeWhichIsStillPosted) {
+TEST_F(RobotEncounterTest, EndlessFailuresEndTheEpisodeWhichIsStillPosted) {
   Connect(StartDaemon());
   FakeSkillEndpoint endpoint([](const std::string& op, int,
                                 const nlohmann::json&, httplib::Response& res) {
@@ -253,11 +247,10 @@ TEST_F(EncounterTest, EndlessFailuresEndTheEpisodeWhichIsStillPosted) {
   EXPECT_FALSE(stored->success);
 }
 
-TEST_F(EncounterTest, UnreachableSkillEndpointEndsBeforeAnyOp) {
+TEST_F(RobotEncounterTest, UnreachableSkillEndpointEndsBeforeAnyOp) {
   Connect(StartDaemon());
-  const int port = testing::UnusedPort();
-  auto exec = HttpSkillExecutor::Create(
-      "http://127.0.0.1:" + std::to_string(port) + "/skill", {});
+  const testing::RefusingPort nobody;
+  auto exec = HttpSkillExecutor::Create(nobody.url() + "/skill", {});
   ASSERT_TRUE(exec.ok());
   const EncounterReport report = Run(exec->get());
   EXPECT_TRUE(report.operations.empty());

@@ -29,7 +29,7 @@ SkillRequest Op(const std::string& op) {
   return r;
 }
 
-TEST(CommandTemplateTest, SplitsLikeAShellWithoutOne) {
+TEST(RobotCommandTemplateTest, SplitsLikeAShellWithoutOne) {
   auto args = SplitCommandTemplate(
       R"(./skills/{op}.sh  --task {task} 'a b' "c d" e\ f)");
   ASSERT_TRUE(args.ok());
@@ -39,7 +39,7 @@ TEST(CommandTemplateTest, SplitsLikeAShellWithoutOne) {
   EXPECT_FALSE(SplitCommandTemplate("   ").ok());
 }
 
-TEST(CommandTemplateTest, OnlyPlainNamesReachACommand) {
+TEST(RobotCommandTemplateTest, OnlyPlainNamesReachACommand) {
   EXPECT_TRUE(IsSafeSkillToken("release-latch"));
   EXPECT_TRUE(IsSafeSkillToken("rotate_cap.v2"));
   for (const char* bad :
@@ -50,10 +50,11 @@ TEST(CommandTemplateTest, OnlyPlainNamesReachACommand) {
   EXPECT_FALSE(CommandExecutor::Create("{op}", {}).ok());
 }
 
-class CommandExecutorTest : public RobotTest {
+class RobotCommandExecutorTest : public RobotTest {
  protected:
   // skill.sh OP: checks IOM_OP and behaves as the op's name says.
-  std::unique_ptr<CommandExecutor> Make(int timeout_ms) {
+  std::unique_ptr<CommandExecutor> Make(int timeout_ms,
+                                        int hang_timeout_ms = 0) {
     testing::WriteFile(Path("skill.sh"), R"(#!/bin/sh
 [ "$IOM_OP" = "$2" ] || exit 7
 [ -z "$IOM_TOKEN" ] || exit 8
@@ -68,6 +69,9 @@ exit 9
                        true);
     ExecutorOptions options;
     options.op_timeout = std::chrono::milliseconds(timeout_ms);
+    if (hang_timeout_ms > 0) {
+      options.op_timeouts["hang"] = std::chrono::milliseconds(hang_timeout_ms);
+    }
     options.kill_grace = std::chrono::milliseconds(100);
     auto made = CommandExecutor::Create(
         Path("skill.sh") + " " + dir_.string() + " {op}", options);
@@ -76,7 +80,7 @@ exit 9
   }
 };
 
-TEST_F(CommandExecutorTest, ExitCodesAreOutcomes) {
+TEST_F(RobotCommandExecutorTest, ExitCodesAreOutcomes) {
   ::setenv("IOM_TOKEN", "secret", 1);  // must not leak to skills
   auto exec = Make(10000);
   EXPECT_EQ(exec->Run(Op("ok")).outcome, Outcome::kSucceeded);
@@ -88,19 +92,21 @@ TEST_F(CommandExecutorTest, ExitCodesAreOutcomes) {
   ::unsetenv("IOM_TOKEN");
 }
 
-TEST_F(CommandExecutorTest, HungSkillIsKilledAndUnknown) {
-  auto exec = Make(300);
+TEST_F(RobotCommandExecutorTest, HungSkillIsKilledAndUnknown) {
+  // Only "hang" has a short timeout; every other op would get 10 minutes.
+  auto exec = Make(600000, /*hang_timeout_ms=*/300);
   SkillResult hung = exec->Run(Op("hang"));
   EXPECT_TRUE(hung.timed_out);
   EXPECT_TRUE(hung.ran);
   EXPECT_EQ(hung.outcome, Outcome::kUnknown);
+  EXPECT_EQ(hung.detail, "timed out after 300 ms");
   EXPECT_TRUE(std::filesystem::exists(Path("hung")));
   // The whole process group went: `sleep` did not outlive the skill.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_FALSE(std::filesystem::exists(Path("survived")));
 }
 
-TEST_F(CommandExecutorTest, UnsafeOpAndMissingCommandDoNotRun) {
+TEST_F(RobotCommandExecutorTest, UnsafeOpAndMissingCommandDoNotRun) {
   auto exec = Make(1000);
   SkillResult unsafe = exec->Run(Op("ok;touch pwned"));
   EXPECT_FALSE(unsafe.ran);
@@ -133,14 +139,15 @@ void ByName(const std::string& op, int, const nlohmann::json& body,
   }
 }
 
-TEST(HttpExecutorTest, AnswersFailuresGarbageAndTimeouts) {
+TEST(RobotHttpExecutorTest, AnswersFailuresGarbageAndTimeouts) {
   FakeSkillEndpoint* self = nullptr;
   FakeSkillEndpoint server(
       [&self](const std::string& op, int call, const nlohmann::json& body,
               httplib::Response& res) { ByName(op, call, body, res, *self); });
   self = &server;
   ExecutorOptions options;
-  options.op_timeout = std::chrono::milliseconds(300);
+  options.op_timeout = std::chrono::milliseconds(600000);
+  options.op_timeouts["slow"] = std::chrono::milliseconds(300);
   auto exec = HttpSkillExecutor::Create(server.url(), options);
   ASSERT_TRUE(exec.ok()) << exec.status().ToString();
   SkillResult ok = (*exec)->Run(Op("ok"));
@@ -158,16 +165,29 @@ TEST(HttpExecutorTest, AnswersFailuresGarbageAndTimeouts) {
   EXPECT_EQ((*exec)->Run(Op("ok")).outcome, Outcome::kSucceeded);
 }
 
-TEST(HttpExecutorTest, RefusedConnectionDidNotRun) {
-  const int port = testing::UnusedPort();
-  auto exec = HttpSkillExecutor::Create(
-      "http://127.0.0.1:" + std::to_string(port) + "/skill", {});
+TEST(RobotHttpExecutorTest, RefusedConnectionDidNotRun) {
+  const testing::RefusingPort nobody;
+  auto exec = HttpSkillExecutor::Create(nobody.url() + "/skill", {});
   ASSERT_TRUE(exec.ok());
   EXPECT_FALSE((*exec)->Run(Op("ok")).ran);
   EXPECT_FALSE(HttpSkillExecutor::Create("ftp://x/skill", {}).ok());
 }
 
-TEST(SkillAnswerTest, ReadsOutcomeAndGoal) {
+TEST(RobotOpTimeoutTest, ParsesOpEqualsMilliseconds) {
+  ExecutorOptions options;
+  ASSERT_TRUE(AddOpTimeout("open-door=60000", options).ok());
+  EXPECT_EQ(options.TimeoutFor("open-door"), std::chrono::milliseconds(60000));
+  EXPECT_EQ(options.TimeoutFor("release-latch"), options.op_timeout);
+  for (const char* bad :
+       {"open-door", "open-door=", "=5", "open-door=0", "open-door=-5",
+        "open-door=5s", "a/b=5", "open-door=9999999999"}) {
+    EXPECT_FALSE(AddOpTimeout(bad, options).ok()) << bad;
+  }
+  options.op_timeouts["open-door"] = std::chrono::milliseconds(0);
+  EXPECT_FALSE(MakeExecutor("exec:./skills/{op}.sh", options).ok());
+}
+
+TEST(RobotSkillAnswerTest, ReadsOutcomeAndGoal) {
   EXPECT_EQ(ParseSkillAnswer(200, R"({"outcome":"failed"})").outcome,
             Outcome::kFailed);
   EXPECT_EQ(ParseSkillAnswer(200, R"({"outcome":"maybe"})").outcome,
@@ -180,9 +200,9 @@ TEST(SkillAnswerTest, ReadsOutcomeAndGoal) {
                    .goal_reached.has_value());
 }
 
-class ScriptedExecutorTest : public RobotTest {};
+class RobotScriptedExecutorTest : public RobotTest {};
 
-TEST_F(ScriptedExecutorTest, FollowsTheModelFromTheHiddenState) {
+TEST_F(RobotScriptedExecutorTest, FollowsTheModelFromTheHiddenState) {
   auto script = ParseScript(R"({"state": {"latched": true}})");
   ASSERT_TRUE(script.ok()) << script.status().ToString();
   ScriptedExecutor exec(*script, "test");
@@ -199,7 +219,7 @@ TEST_F(ScriptedExecutorTest, FollowsTheModelFromTheHiddenState) {
   EXPECT_EQ(exec.Run(Op("open-door")).outcome, Outcome::kFailed);
 }
 
-TEST_F(ScriptedExecutorTest, OverridesAreSlipsConsumedInOrder) {
+TEST_F(RobotScriptedExecutorTest, OverridesAreSlipsConsumedInOrder) {
   auto script = ParseScript(
       R"({"state": {"latched": false}, "outcomes": {"open-door": ["failed"]}})");
   ASSERT_TRUE(script.ok());
@@ -211,7 +231,7 @@ TEST_F(ScriptedExecutorTest, OverridesAreSlipsConsumedInOrder) {
   EXPECT_EQ(exec.Run(Op("open-door")).outcome, Outcome::kSucceeded);
 }
 
-TEST_F(ScriptedExecutorTest, DefaultsAndErrors) {
+TEST_F(RobotScriptedExecutorTest, DefaultsAndErrors) {
   auto plain = ParseScript(R"({"default": "failed"})");
   ASSERT_TRUE(plain.ok());
   ScriptedExecutor exec(*plain, "test");

@@ -11,25 +11,45 @@
 
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "proto/catalog_lookup.h"
-#include "tests/support/scenes.h"
 
 extern char** environ;
 
 namespace iom::robot::testing {
 
-bool WriteSceneVideo(const std::string& path, int seed, int frames, int w,
-                     int h) {
+namespace {
+
+// The view of `object` for frame i: 0°, 10°, 350°, 0°, ...
+std::string CoilView(int object, int i) {
+  static const char* const kDegrees[] = {"0", "10", "350"};
+  return std::string(IOM_SOURCE_DIR) + "/tests/data/coil/obj" +
+         std::to_string(object) + "__" + kDegrees[i % 3] + ".png";
+}
+
+cv::Mat OnCanvas(const cv::Mat& photo, int w, int h) {
+  cv::Mat canvas(h, w, CV_8UC3, cv::Scalar(0, 0, 0));
+  const int side = std::min(w, h);
+  cv::Mat scaled;
+  cv::resize(photo, scaled, cv::Size(side, side), 0, 0, cv::INTER_CUBIC);
+  scaled.copyTo(canvas(cv::Rect((w - side) / 2, (h - side) / 2, side, side)));
+  return canvas;
+}
+
+}  // namespace
+
+bool WriteCoilVideo(const std::string& path, int object, int frames, int w,
+                    int h) {
   cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 5,
                          cv::Size(w, h));
   if (!writer.isOpened()) return false;
   for (int i = 0; i < frames; ++i) {
-    const std::string jpeg = iom::testing::SceneJpeg(seed, i % 3, w, h);
-    writer.write(cv::imdecode(std::vector<uchar>(jpeg.begin(), jpeg.end()),
-                              cv::IMREAD_COLOR));
+    const cv::Mat photo = cv::imread(CoilView(object, i), cv::IMREAD_COLOR);
+    if (photo.empty()) return false;
+    writer.write(OnCanvas(photo, w, h));
   }
   return true;
 }
@@ -47,19 +67,22 @@ static std::string Slurp(const std::string& path) {
   return out.str();
 }
 
-int UnusedPort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+RefusingPort::RefusingPort() {
+  fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   socklen_t len = sizeof(addr);
-  int port = 0;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
-      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
-    port = ntohs(addr.sin_port);
+  if (fd_ >= 0 &&
+      ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
+      ::getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    port_ = ntohs(addr.sin_port);
   }
-  ::close(fd);  // bound but never listening: now free, and refusing
-  return port;
+  EXPECT_NE(port_, 0) << "no loopback port to refuse connections on";
+}
+
+RefusingPort::~RefusingPort() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 CommandResult RunRobot(const std::vector<std::string>& args) {

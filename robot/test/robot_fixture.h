@@ -25,10 +25,13 @@ inline void PrintTo(const ExecutedOp& op, std::ostream* os) {
 
 namespace iom::robot::testing {
 
-// A Motion-JPEG .avi of `frames` views of SceneJpeg(seed) at w×h.
-// Returns false if OpenCV cannot write one.
-bool WriteSceneVideo(const std::string& path, int seed, int frames, int w = 640,
-                     int h = 480);
+// A Motion-JPEG .avi of `frames` frames at w×h from the COIL-100
+// photographs of `object` in tests/data/coil/ (1, 5, 7 or 14: its 0°, 10°
+// and 350° views in turn, as a robot's approach would see it), each scaled
+// to the frame's height and centred on black, like the turntable shots.
+// Returns false if an image is missing or OpenCV cannot write the video.
+bool WriteCoilVideo(const std::string& path, int object, int frames,
+                    int w = 640, int h = 480);
 void WriteFile(const std::string& path, const std::string& text,
                bool executable = false);
 
@@ -37,8 +40,24 @@ struct CommandResult {
   std::string out;
   std::string err;
 };
-// A loopback port nothing listens on (connections are refused).
-int UnusedPort();
+// A loopback port nothing listens on (connections are refused) while the
+// object lives: the socket stays bound without listening, so no other test
+// running in parallel can take the port.
+class RefusingPort {
+ public:
+  RefusingPort();
+  ~RefusingPort();
+  RefusingPort(const RefusingPort&) = delete;
+  RefusingPort& operator=(const RefusingPort&) = delete;
+  int port() const { return port_; }
+  std::string url() const {
+    return "http://127.0.0.1:" + std::to_string(port_);
+  }
+
+ private:
+  int fd_ = -1;
+  int port_ = 0;
+};
 
 // Runs build/bin/iom-robot with `args` (no shell), capturing its output.
 CommandResult RunRobot(const std::vector<std::string>& args);

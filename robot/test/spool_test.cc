@@ -53,9 +53,9 @@ void ExpectSame(const client::EncounterRequest& a,
   EXPECT_EQ(a.conditioned_on, b.conditioned_on);
 }
 
-class SpoolTest : public RobotTest {};
+class RobotSpoolTest : public RobotTest {};
 
-TEST_F(SpoolTest, RoundTripsEveryField) {
+TEST_F(RobotSpoolTest, RoundTripsEveryField) {
   auto spool = Spool::Open(Path("spool"));
   ASSERT_TRUE(spool.ok()) << spool.status().ToString();
   const client::EncounterRequest sent = Sample("r7-20260101T000000Z-1");
@@ -71,7 +71,7 @@ TEST_F(SpoolTest, RoundTripsEveryField) {
   EXPECT_TRUE((*spool)->Remove("r7-20260101T000000Z-1").ok());  // idempotent
 }
 
-TEST_F(SpoolTest, KeysOfAnySpellingAndStrangers) {
+TEST_F(RobotSpoolTest, KeysOfAnySpellingAndStrangers) {
   auto spool = Spool::Open(Path("spool"));
   ASSERT_TRUE(spool.ok());
   for (const std::string key : {"a/b c", ".hidden", "%41", "plain-1"}) {
@@ -96,7 +96,7 @@ TEST_F(SpoolTest, KeysOfAnySpellingAndStrangers) {
   EXPECT_FALSE((*spool)->Put(Sample(std::string(300, 'k'))).ok());
 }
 
-TEST_F(SpoolTest, RejectSetsAsideWithTheReason) {
+TEST_F(RobotSpoolTest, RejectSetsAsideWithTheReason) {
   auto spool = Spool::Open(Path("spool"));
   ASSERT_TRUE(spool.ok());
   ASSERT_TRUE((*spool)->Put(Sample("k1")).ok());
@@ -107,7 +107,7 @@ TEST_F(SpoolTest, RejectSetsAsideWithTheReason) {
   EXPECT_TRUE(std::filesystem::exists(Path("spool/rejected/k1.reason.txt")));
 }
 
-TEST_F(SpoolTest, MalformedFilesDoNotDecode) {
+TEST_F(RobotSpoolTest, MalformedFilesDoNotDecode) {
   EXPECT_FALSE(Spool::Decode("").ok());
   EXPECT_FALSE(Spool::Decode(R"({"format": "other", "request": {}})").ok());
   EXPECT_FALSE(
@@ -118,7 +118,7 @@ TEST_F(SpoolTest, MalformedFilesDoNotDecode) {
                    .ok());
 }
 
-TEST(SpoolClassifyTest, OnlyRefusalsAreRejected) {
+TEST(RobotSpoolClassifyTest, OnlyRefusalsAreRejected) {
   for (int status : {400, 409, 413, 415, 422}) {
     client::Error e;
     e.http_status = status;
@@ -136,7 +136,7 @@ TEST(SpoolClassifyTest, OnlyRefusalsAreRejected) {
   EXPECT_EQ(ClassifyPost(client::EncounterResult{}), PostFate::kDelivered);
 }
 
-TEST(EncounterKeyTest, PlainUniqueAndNamedForTheRobot) {
+TEST(RobotEncounterKeyTest, PlainUniqueAndNamedForTheRobot) {
   const std::string a = NewEncounterKey("arm 7/left");
   const std::string b = NewEncounterKey("arm 7/left");
   EXPECT_NE(a, b);
