@@ -75,8 +75,9 @@ int ExitCodeFor(const EncounterReport& report) {
     case Delivery::kSpooled:
       return kSpooled;
     case Delivery::kRejected:
-    case Delivery::kLost:
       return kRejected;
+    case Delivery::kLost:
+      return kLost;
     case Delivery::kNotPosted:
       break;
   }

@@ -5,6 +5,7 @@
 //   2  usage or setup error (bad flag, camera, executor, task); nothing ran
 //   3  kept in the spool: the daemon did not acknowledge (down, busy, token)
 //   4  the daemon rejected an encounter for good (moved to spool/rejected)
+//   5  not delivered and not kept: the spool could not be written
 #ifndef IOM_ROBOT_CLI_H_
 #define IOM_ROBOT_CLI_H_
 
@@ -18,6 +19,7 @@ inline constexpr int kGoalNotReached = 1;
 inline constexpr int kUsage = 2;
 inline constexpr int kSpooled = 3;
 inline constexpr int kRejected = 4;
+inline constexpr int kLost = 5;
 
 struct ServerArgs {
   std::string server = "http://127.0.0.1:8080";

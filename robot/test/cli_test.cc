@@ -103,6 +103,34 @@ TEST_F(RobotCliTest, DryRunProbesThenRecalls) {
   EXPECT_EQ(b["spool_pending"], 0);
 }
 
+TEST_F(RobotCliTest, ExecSkillsWithAnOpTimeout) {
+  const std::string url = StartDaemon();
+  std::filesystem::create_directories(Path("skills"));
+  testing::WriteFile(Path("skills/open-door.sh"),
+                     "#!/bin/sh\n[ -f \"$1/unlatched\" ] && exit 0\nexit 1\n",
+                     true);
+  testing::WriteFile(Path("skills/release-latch.sh"),
+                     "#!/bin/sh\ntouch \"$1/unlatched\"\nsleep 30\n", true);
+  std::vector<std::string> args = DryRun(url);
+  args.erase(args.begin() + 1);  // not a dry run
+  args[8] = "exec:" + Path("skills") + "/{op}.sh " + dir_.string();
+  // Every op may take 10 minutes but release-latch, which hangs, 300 ms.
+  for (const char* extra :
+       {"--op-timeout-ms", "600000", "--op-timeout", "release-latch=300"}) {
+    args.push_back(extra);
+  }
+  testing::CommandResult run = RunRobot(args);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  nlohmann::json r = Json(run);
+  EXPECT_EQ(Ops(r), (std::vector<std::string>{"open-door:failed",
+                                              "release-latch:unknown",
+                                              "open-door:succeeded"}));
+  EXPECT_EQ(r["delivery"], "delivered");
+
+  args.back() = "release-latch=0";
+  EXPECT_EQ(RunRobot(args).exit_code, 2);
+}
+
 TEST_F(RobotCliTest, OutageSpoolsWithTheCachedProbeAndFlushDeliversOnce) {
   // A first run while the daemon is up caches the task model.
   const std::string url = StartDaemon();
