@@ -114,9 +114,10 @@ TEST_F(RobotCliTest, ExecSkillsWithAnOpTimeout) {
   std::vector<std::string> args = DryRun(url);
   args.erase(args.begin() + 1);  // not a dry run
   args[8] = "exec:" + Path("skills") + "/{op}.sh " + dir_.string();
-  // Every op may take 10 minutes but release-latch, which hangs, 300 ms.
+  // Every op may take 10 minutes but release-latch, which hangs, 1.5 s (time to
+  // start and act first).
   for (const char* extra :
-       {"--op-timeout-ms", "600000", "--op-timeout", "release-latch=300"}) {
+       {"--op-timeout-ms", "600000", "--op-timeout", "release-latch=1500"}) {
     args.push_back(extra);
   }
   testing::CommandResult run = RunRobot(args);

@@ -178,7 +178,7 @@ TEST_F(RobotEncounterTest, HungAndFailingCommandsAreRecoveredFrom) {
   testing::WriteFile(Path("skills/release-latch.sh"),
                      "#!/bin/sh\ntouch \"$1/unlatched\"\nsleep 30\n", true);
   ExecutorOptions options;
-  options.op_timeout = std::chrono::milliseconds(300);
+  options.op_timeout = std::chrono::milliseconds(1500);
   options.kill_grace = std::chrono::milliseconds(100);
   auto exec = CommandExecutor::Create(
       Path("skills") + "/{op}.sh " + dir_.string(), options);

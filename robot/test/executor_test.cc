@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -50,6 +51,23 @@ TEST(RobotCommandTemplateTest, OnlyPlainNamesReachACommand) {
   EXPECT_FALSE(CommandExecutor::Create("{op}", {}).ok());
 }
 
+// Whether process `pid` ends (is gone or a zombie) within 30 s, as it does
+// at once after a SIGKILL.
+bool Ends(int pid) {
+  for (int i = 0; i < 3000; ++i) {
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    if (!std::getline(stat, line)) return true;
+    const size_t paren = line.rfind(')');
+    if (paren != std::string::npos && paren + 2 < line.size() &&
+        (line[paren + 2] == 'Z' || line[paren + 2] == 'X')) {
+      return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 class RobotCommandExecutorTest : public RobotTest {
  protected:
   // skill.sh OP: checks IOM_OP and behaves as the op's name says.
@@ -62,7 +80,8 @@ case "$2" in
   ok) exit 0 ;;
   bad) exit 1 ;;
   odd) exit 3 ;;
-  hang) touch "$1/hung"; sleep 30; touch "$1/survived"; exit 0 ;;
+  hang) touch "$1/hung"; sleep 30 & echo $! > "$1/sleeper.pid"; wait;
+        touch "$1/survived"; exit 0 ;;
 esac
 exit 9
 )",
@@ -94,15 +113,18 @@ TEST_F(RobotCommandExecutorTest, ExitCodesAreOutcomes) {
 
 TEST_F(RobotCommandExecutorTest, HungSkillIsKilledAndUnknown) {
   // Only "hang" has a short timeout; every other op would get 10 minutes.
-  auto exec = Make(600000, /*hang_timeout_ms=*/300);
+  auto exec = Make(600000, /*hang_timeout_ms=*/1500);
   SkillResult hung = exec->Run(Op("hang"));
   EXPECT_TRUE(hung.timed_out);
   EXPECT_TRUE(hung.ran);
   EXPECT_EQ(hung.outcome, Outcome::kUnknown);
-  EXPECT_EQ(hung.detail, "timed out after 300 ms");
+  EXPECT_EQ(hung.detail, "timed out after 1500 ms");
   EXPECT_TRUE(std::filesystem::exists(Path("hung")));
-  // The whole process group went: `sleep` did not outlive the skill.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // The whole process group went: the skill's `sleep` did not outlive it.
+  std::ifstream pid_file(Path("sleeper.pid"));
+  int sleeper = 0;
+  ASSERT_TRUE(pid_file >> sleeper);
+  EXPECT_TRUE(Ends(sleeper)) << "pid " << sleeper << " survived";
   EXPECT_FALSE(std::filesystem::exists(Path("survived")));
 }
 
