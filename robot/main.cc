@@ -40,6 +40,8 @@ void AddServer(CLI::App& cmd, ServerArgs& s) {
       ->capture_default_str();
 }
 
+void AddRunLimits(CLI::App& run, RunArgs& a);
+
 void AddRun(CLI::App& app, RunArgs& a) {
   CLI::App* run = app.add_subcommand(
       "run", "play one encounter: capture, recall, act, post");
@@ -61,40 +63,45 @@ void AddRun(CLI::App& app, RunArgs& a) {
       ->envname("IOM_ROBOT_ID");
   run->add_option("--object-key", a.object_key,
                   "explicit object key (asset tag); wins over appearance");
-  run->add_option("--op-timeout-ms", a.op_timeout_ms,
-                  "per-op skill timeout; past it the op is stopped, outcome "
-                  "unknown")
-      ->check(CLI::Range(1, 3600000))
-      ->capture_default_str();
-  run->add_option("--op-timeout", a.op_timeouts,
-                  "OP=MS: a timeout for one op, over --op-timeout-ms "
-                  "(repeatable)")
-      ->allow_extra_args(false);
-  run->add_option("--max-frames", a.max_frames,
-                  "frames recorded during the encounter (0..32)")
-      ->check(CLI::Range(0, 32))
-      ->capture_default_str();
-  run->add_option("--max-ops", a.max_ops, "op budget of the episode")
-      ->check(CLI::Range(1, 256))
-      ->capture_default_str();
-  run->add_option("--recall-timeout-ms", a.recall_timeout_ms,
-                  "wait this long for a recall, then probe locally")
-      ->check(CLI::Range(100, 600000))
-      ->capture_default_str();
-  run->add_option("--first-frame-side", a.first_frame_side,
-                  "longest side of the recalled frame, pixels")
-      ->check(CLI::Range(64, 4096))
-      ->capture_default_str();
-  run->add_option("--frame-side", a.frame_side,
-                  "longest side of recorded frames, pixels")
-      ->check(CLI::Range(32, 4096))
-      ->capture_default_str();
-  run->add_option("--flush-interval-ms", a.flush_interval_ms,
-                  "background re-send period for spooled encounters")
-      ->check(CLI::Range(100, 3600000))
-      ->capture_default_str();
   run->add_flag("--dry-run", a.dry_run,
                 "no robot: requires a video file camera and script:FILE");
+  AddRunLimits(*run, a);
+}
+
+// Timeouts, budgets and frame sizes of `run`.
+void AddRunLimits(CLI::App& run, RunArgs& a) {
+  run.add_option("--op-timeout-ms", a.op_timeout_ms,
+                 "per-op skill timeout; past it the op is stopped, outcome "
+                 "unknown")
+      ->check(CLI::Range(1, 3600000))
+      ->capture_default_str();
+  run.add_option("--op-timeout", a.op_timeouts,
+                 "OP=MS: a timeout for one op, over --op-timeout-ms "
+                 "(repeatable)")
+      ->allow_extra_args(false);
+  run.add_option("--max-frames", a.max_frames,
+                 "frames recorded during the encounter (0..32)")
+      ->check(CLI::Range(0, 32))
+      ->capture_default_str();
+  run.add_option("--max-ops", a.max_ops, "op budget of the episode")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  run.add_option("--recall-timeout-ms", a.recall_timeout_ms,
+                 "wait this long for a recall, then probe locally")
+      ->check(CLI::Range(100, 600000))
+      ->capture_default_str();
+  run.add_option("--first-frame-side", a.first_frame_side,
+                 "longest side of the recalled frame, pixels")
+      ->check(CLI::Range(64, 4096))
+      ->capture_default_str();
+  run.add_option("--frame-side", a.frame_side,
+                 "longest side of recorded frames, pixels")
+      ->check(CLI::Range(32, 4096))
+      ->capture_default_str();
+  run.add_option("--flush-interval-ms", a.flush_interval_ms,
+                 "background re-send period for spooled encounters")
+      ->check(CLI::Range(100, 3600000))
+      ->capture_default_str();
 }
 
 void AddFlush(CLI::App& app, FlushArgs& a) {

@@ -151,6 +151,43 @@ void Spool::Release(const std::string& key) {
   claimed_.erase(key);
 }
 
+PostFate Spool::FlushOne(client::Client& client, const std::string& key,
+                         FlushStats& stats) {
+  StatusOr<client::EncounterRequest> request = Get(key);
+  if (!request.ok()) {
+    if (request.status().code() == StatusCode::kNotFound) {
+      return PostFate::kDelivered;  // gone meanwhile: sent by another flush
+    }
+    spdlog::error("robot: spool: unreadable {}: {}", key,
+                  request.status().message());
+    if (Reject(key, "unreadable: " + request.status().message()).ok()) {
+      ++stats.rejected;
+    }
+    return PostFate::kReject;
+  }
+  client::Result<client::EncounterResult> posted =
+      client.PostEncounter(*request);
+  const PostFate fate = ClassifyPost(posted);
+  Status done = Status::Ok();
+  if (fate == PostFate::kDelivered) {
+    done = Remove(key);
+    ++stats.delivered;
+    spdlog::info("robot: spool: delivered {} as encounter {}{}", key,
+                 posted->encounter_id, posted->replayed ? " (replayed)" : "");
+  } else if (fate == PostFate::kReject) {
+    spdlog::error("robot: spool: daemon rejected {}: {}", key,
+                  Describe(posted.error()));
+    done = Reject(key, Describe(posted.error()));
+    ++stats.rejected;
+  } else {
+    stats.last_error = Describe(posted.error());
+    const int status = posted.error().http_status;
+    stats.auth_failed = status == 401 || status == 403;
+  }
+  if (!done.ok()) spdlog::error("robot: spool: {}", done.message());
+  return fate;
+}
+
 FlushStats Spool::Flush(client::Client& client) {
   FlushStats stats;
   StatusOr<std::vector<std::string>> keys = Pending();
@@ -161,38 +198,11 @@ FlushStats Spool::Flush(client::Client& client) {
   for (size_t i = 0; i < keys->size(); ++i) {
     const std::string& key = (*keys)[i];
     if (!Claim(key)) continue;  // being posted by its encounter right now
-    StatusOr<client::EncounterRequest> request = Get(key);
-    if (!request.ok()) {
-      Release(key);
-      if (request.status().code() == StatusCode::kNotFound) continue;
-      spdlog::error("robot: spool: unreadable {}: {}", key,
-                    request.status().message());
-      if (Reject(key, "unreadable: " + request.status().message()).ok()) {
-        ++stats.rejected;
-      }
-      continue;
-    }
-    client::Result<client::EncounterResult> posted =
-        client.PostEncounter(*request);
-    const PostFate fate = ClassifyPost(posted);
-    Status done = Status::Ok();
-    if (fate == PostFate::kDelivered) {
-      done = Remove(key);
-      ++stats.delivered;
-      spdlog::info("robot: spool: delivered {} as encounter {}{}", key,
-                   posted->encounter_id, posted->replayed ? " (replayed)" : "");
-    } else if (fate == PostFate::kReject) {
-      spdlog::error("robot: spool: daemon rejected {}: {}", key,
-                    Describe(posted.error()));
-      done = Reject(key, Describe(posted.error()));
-      ++stats.rejected;
-    }
+    const PostFate fate = FlushOne(client, key, stats);
     Release(key);
-    if (!done.ok()) spdlog::error("robot: spool: {}", done.message());
     if (fate == PostFate::kKeep) {
-      stats.last_error = Describe(posted.error());
-      const int status = posted.error().http_status;
-      stats.auth_failed = status == 401 || status == 403;
+      // The daemon is down, busy or refusing the token: the rest would
+      // fare no better.
       stats.kept += static_cast<int>(keys->size() - i);
       break;
     }

@@ -84,6 +84,9 @@ class Spool {
  private:
   explicit Spool(std::string dir) : dir_(std::move(dir)) {}
   std::string PathOf(const std::string& key) const;
+  // Posts one claimed encounter and files it by the answer.
+  PostFate FlushOne(client::Client& client, const std::string& key,
+                    FlushStats& stats);
 
   std::string dir_;
   std::mutex mu_;

@@ -71,6 +71,18 @@ class RobotEmbeddingTest : public testing::RobotTest {
     return runner.RunEncounter(task);
   }
 
+  // Runs a SpoolFlusher until it delivered something (bounded wait; no
+  // assertion on how long it took).
+  FlushStats FlushInBackground(client::Client* client) {
+    SpoolFlusher flusher(spool_.get(), client, std::chrono::milliseconds(20));
+    flusher.Start();
+    for (int i = 0; i < 3000 && flusher.Totals().delivered == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    flusher.Stop();
+    return flusher.Totals();
+  }
+
   std::unique_ptr<Spool> spool_;
 };
 
@@ -95,17 +107,9 @@ TEST_F(RobotEmbeddingTest, OutageThenFlusherDeliversAndTheNextRecalls) {
   ASSERT_EQ(spool_->Pending()->size(), 1u);
 
   std::unique_ptr<client::Client> up = ClientFor(StartDaemon());
-  {
-    SpoolFlusher flusher(spool_.get(), up.get(), std::chrono::milliseconds(20));
-    flusher.Start();
-    // Waits for the delivery (bounded; no assertion on how long it took).
-    for (int i = 0; i < 3000 && flusher.Totals().delivered == 0; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    flusher.Stop();
-    EXPECT_EQ(flusher.Totals().delivered, 1) << flusher.Totals().last_error;
-    EXPECT_EQ(flusher.Totals().kept, 0);
-  }
+  const FlushStats flushed = FlushInBackground(up.get());
+  EXPECT_EQ(flushed.delivered, 1) << flushed.last_error;
+  EXPECT_EQ(flushed.kept, 0);
   EXPECT_TRUE(spool_->Pending()->empty());
 
   StatusOr<EncounterReport> second = RunOnce(up.get(), task->task);
