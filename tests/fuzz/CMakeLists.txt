@@ -20,7 +20,7 @@ if(IOM_BUILD_TESTS)
   iom_test(fuzz_regression_test
     SOURCES regression_test.cc seeds.cc ${harness_sources}
     LIBS ${IOM_FUZZ_LIBS}
-    LABELS "unit;fuzz")
+    LABELS fuzz)
   if(TARGET fuzz_regression_test)
     target_include_directories(fuzz_regression_test PRIVATE
                                ${OpenCV_INCLUDE_DIRS})
