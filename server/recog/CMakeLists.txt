@@ -38,6 +38,7 @@ iom_test(recog_test
     test/image_test.cc
     test/index_test.cc
     test/key_view_test.cc
+    test/vote_index_test.cc
     test/onnx_test.cc
     test/recognizer_test.cc
     test/test_images.cc

@@ -68,7 +68,10 @@ std::vector<uint64_t> VoteIndex::Search(const uint8_t* descriptors,
     const uint8_t* d = descriptors + i * config_.descriptor_bytes;
     for (int t = 0; t < config_.tables; ++t) {
       auto bucket = tables_[t].find(Hash(t, d));
-      if (bucket == tables_[t].end()) continue;
+      if (bucket == tables_[t].end() ||
+          bucket->second.size() > config_.max_bucket_votes) {
+        continue;
+      }
       for (uint64_t label : bucket->second) ++votes[label];
     }
   }

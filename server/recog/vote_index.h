@@ -27,6 +27,11 @@ struct VoteIndexConfig {
   int tables = 4;
   int bits = 16;           // per table: 2^bits buckets
   int max_per_view = 300;  // strongest descriptors indexed per view
+  // A bucket shared by more views than this says nothing about any one of
+  // them (a stop word) and is skipped by Search; in a store of 10^5 views
+  // the average bucket holds ~1,800 entries and counting them all cost
+  // ~150 ms a query. Small stores never reach it.
+  size_t max_bucket_votes = 256;
   uint64_t seed = 42;
 };
 
