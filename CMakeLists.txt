@@ -36,6 +36,11 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d
              calib3d objdetect videoio dnn)
+# The still-image modules. Only the robot client links opencv_videoio: it
+# brings GStreamer, FFmpeg and libgphoto2 along, which iomd's image and
+# runtime package set (scripts/install-deps runtime) should not carry.
+set(IOM_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs
+    opencv_features2d opencv_calib3d opencv_objdetect opencv_dnn)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(CURL REQUIRED)
 find_package(CLI11 REQUIRED)

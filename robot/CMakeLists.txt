@@ -17,7 +17,7 @@ add_library(iom_robot
 target_link_libraries(iom_robot
   PUBLIC iom_policy iom_proto iom_client nlohmann_json::nlohmann_json
          Threads::Threads
-  PRIVATE ${OpenCV_LIBS} PkgConfig::HTTPLIB spdlog::spdlog)
+  PRIVATE ${IOM_OPENCV_LIBS} opencv_videoio PkgConfig::HTTPLIB spdlog::spdlog)
 
 add_executable(iom-robot main.cc cli.cc)
 target_link_libraries(iom-robot PRIVATE iom_robot CLI11::CLI11 spdlog::spdlog)
@@ -29,14 +29,14 @@ target_link_libraries(iom-robot PRIVATE iom_robot CLI11::CLI11 spdlog::spdlog)
 iom_test(robot_test
   SOURCES test/camera_test.cc test/executor_test.cc test/spool_test.cc
           test/robot_fixture.cc
-  LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${OpenCV_LIBS}
+  LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
        spdlog::spdlog
   LABELS unit)
 # Against real iomd processes: the encounter loop and the iom-robot binary.
 iom_test(robot_integration_test
   SOURCES test/encounter_test.cc test/embedding_test.cc test/cli_test.cc
           test/robot_fixture.cc
-  LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${OpenCV_LIBS}
+  LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
        spdlog::spdlog
   LABELS integration)
 if(TARGET robot_integration_test)

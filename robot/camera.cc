@@ -70,7 +70,16 @@ StatusOr<std::unique_ptr<VideoCamera>> VideoCamera::OpenUnguarded(
     if (!std::filesystem::exists(source, ec)) {
       return NotFound("camera: " + source + ": no such file");
     }
-    opened = capturer->capture.open(source);
+    // Not CAP_ANY: it also hands a file name to the gPhoto2 backend, which
+    // enumerates every USB camera (and leaks what libusb lists) before
+    // giving up on a file it cannot read.
+    for (int api : {cv::CAP_FFMPEG, cv::CAP_GSTREAMER, cv::CAP_IMAGES,
+                    cv::CAP_OPENCV_MJPEG}) {
+      if (capturer->capture.open(source, api)) {
+        opened = true;
+        break;
+      }
+    }
     if (!opened) {
       return InvalidArgument("camera: " + source +
                              ": not a video or image OpenCV can read");

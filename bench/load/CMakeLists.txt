@@ -4,7 +4,7 @@ if(NOT IOM_BUILD_BENCH)
 endif()
 add_executable(iom-load launcher.cc load_main.cc workload.cc)
 target_link_libraries(iom-load PRIVATE iom_proto PkgConfig::HTTPLIB
-  ${OpenCV_LIBS} nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
+  ${IOM_OPENCV_LIBS} nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads)
 target_include_directories(iom-load PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(iom-load PRIVATE
   IOM_DEFAULT_IOMD="${CMAKE_BINARY_DIR}/bin/iomd")

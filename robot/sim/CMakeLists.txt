@@ -4,7 +4,7 @@ add_library(iom_sim world.cc evaluator.cc evaluator_iom.cc report.cc plot.cc)
 target_link_libraries(iom_sim
   PUBLIC iom_sim_render iom_policy iom_proto iom_client
          nlohmann_json::nlohmann_json
-  PRIVATE ${OpenCV_LIBS} spdlog::spdlog)
+  PRIVATE ${IOM_OPENCV_LIBS} spdlog::spdlog)
 
 add_executable(iom-sim sim_main.cc)
 target_link_libraries(iom-sim PRIVATE iom_sim CLI11::CLI11 spdlog::spdlog)

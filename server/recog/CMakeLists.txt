@@ -14,7 +14,7 @@ add_library(iom_recog
 )
 target_link_libraries(iom_recog
   PUBLIC iom_proto
-  PRIVATE ${OpenCV_LIBS} Eigen3::Eigen Threads::Threads)
+  PRIVATE ${IOM_OPENCV_LIBS} Eigen3::Eigen Threads::Threads)
 target_include_directories(iom_recog PRIVATE ${OpenCV_INCLUDE_DIRS})
 # Debian builds cv::QRCodeDetector without its decoder (quirc): it finds
 # codes but cannot read them. The contrib WeChat decoder (no model files
@@ -42,7 +42,7 @@ iom_test(recog_test
     test/onnx_test.cc
     test/recognizer_test.cc
     test/test_images.cc
-  LIBS iom_recog ${OpenCV_LIBS} Threads::Threads
+  LIBS iom_recog ${IOM_OPENCV_LIBS} Threads::Threads
   LABELS unit)
 if(TARGET recog_test)
   target_include_directories(recog_test PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -41,6 +41,58 @@ TOP_LEVEL = {"name", "services", "volumes", "networks", "secrets", "configs",
              "include"}
 # Directories the operator provides; docker/README.md must explain each.
 OPERATOR_DIRS = {"certs", "out"}
+# Keys of the Compose specification (services, healthcheck, depends_on,
+# build), so that a misspelt key fails here rather than on a deploy host.
+SERVICE_KEYS = set("""
+attach build blkio_config cap_add cap_drop cgroup cgroup_parent command configs
+container_name cpu_count cpu_percent cpu_period cpu_quota cpu_rt_period
+cpu_rt_runtime cpu_shares cpus cpuset credential_spec depends_on deploy develop
+device_cgroup_rules devices dns dns_opt dns_search domainname entrypoint env_file
+environment expose extends external_links extra_hosts group_add healthcheck
+hostname image init ipc isolation labels links logging mac_address mem_limit
+mem_reservation mem_swappiness memswap_limit network_mode networks
+oom_kill_disable oom_score_adj pid pids_limit platform ports privileged profiles
+pull_policy read_only restart runtime scale secrets security_opt shm_size
+stdin_open stop_grace_period stop_signal storage_opt sysctls tmpfs tty ulimits
+user userns_mode uts volumes volumes_from working_dir
+""".split())
+HEALTHCHECK_KEYS = {"test", "interval", "timeout", "retries", "start_period",
+                    "start_interval", "disable"}
+DEPENDS_KEYS = {"condition", "restart", "required"}
+CONDITIONS = {"service_started", "service_healthy", "service_completed_successfully"}
+BUILD_KEYS = {"context", "dockerfile", "dockerfile_inline", "target", "args",
+              "ssh", "cache_from", "cache_to", "extra_hosts", "isolation",
+              "labels", "network", "shm_size", "platforms", "secrets", "tags",
+              "pull", "no_cache", "additional_contexts", "privileged"}
+RESTART = {"no", "always", "on-failure", "unless-stopped"}
+DURATION = re.compile(r"^(\d+(\.\d+)?(us|ms|s|m|h))+$")
+
+
+def check_keys(f, label, name, svc):
+    bad = sorted(k for k in svc if k not in SERVICE_KEYS)
+    f.check(not bad, f"{label}: service {name} uses Compose keys only {bad}")
+    health = svc.get("healthcheck") or {}
+    bad = sorted(k for k in health if k not in HEALTHCHECK_KEYS)
+    f.check(not bad, f"{label}: {name}.healthcheck keys {bad}")
+    durations = [health.get(k) for k in ("interval", "timeout", "start_period")
+                 if k in health] + ([svc["stop_grace_period"]]
+                                    if "stop_grace_period" in svc else [])
+    bad = [d for d in durations if not DURATION.match(str(d))]
+    f.check(not bad, f"{label}: {name} durations are Compose durations {bad}")
+    build = svc.get("build")
+    if isinstance(build, dict):
+        bad = sorted(k for k in build if k not in BUILD_KEYS)
+        f.check(not bad, f"{label}: {name}.build keys {bad}")
+    depends = svc.get("depends_on") or {}
+    if isinstance(depends, dict):
+        for dep, spec in depends.items():
+            spec = spec or {}
+            bad = sorted(k for k in spec if k not in DEPENDS_KEYS)
+            f.check(not bad and spec.get("condition", "service_started") in CONDITIONS,
+                    f"{label}: {name}.depends_on.{dep} is valid {spec}")
+    if "restart" in svc:
+        f.check(str(svc["restart"]).split(":")[0] in RESTART,
+                f"{label}: {name}.restart is a policy ({svc['restart']})")
 
 
 def as_list(value):
@@ -186,6 +238,7 @@ def main():
             continue
         for name, svc in doc["services"].items():
             f.check(name in services, f"{label}: service {name} is in docker-compose.yml")
+            check_keys(f, label, name, svc)
             for env_file in as_list(svc.get("env_file")):
                 path = env_file if isinstance(env_file, str) else env_file.get("path")
                 full = os.path.join(docker, path)

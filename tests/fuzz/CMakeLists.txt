@@ -9,7 +9,7 @@
 #    instrumentation of the libraries through -fsanitize=fuzzer-no-link).
 set(IOM_FUZZ_HARNESSES
   api_json task image recognizer base64 multipart key_view tokens)
-set(IOM_FUZZ_LIBS iom_proto iom_recog iom_http ${OpenCV_LIBS})
+set(IOM_FUZZ_LIBS iom_proto iom_recog iom_http ${IOM_OPENCV_LIBS})
 
 set(harness_sources "")
 foreach(h ${IOM_FUZZ_HARNESSES})

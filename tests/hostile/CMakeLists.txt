@@ -7,7 +7,7 @@ endif()
 iom_test(daemon_hostile_test
   SOURCES raw_http.cc hostile_requests_test.cc daemon_auth_test.cc
   LIBS iom_test_support iom_proto PkgConfig::HTTPLIB
-       nlohmann_json::nlohmann_json Threads::Threads ${OpenCV_LIBS}
+       nlohmann_json::nlohmann_json Threads::Threads ${IOM_OPENCV_LIBS}
   LABELS hostile)
 if(TARGET daemon_hostile_test)
   add_dependencies(daemon_hostile_test iomd)

@@ -14,7 +14,7 @@ add_library(iom_sim_render
   scratch.cc
   scene.cc
 )
-target_link_libraries(iom_sim_render PUBLIC ${OpenCV_LIBS} iom_proto)
+target_link_libraries(iom_sim_render PUBLIC ${IOM_OPENCV_LIBS} iom_proto)
 target_include_directories(iom_sim_render PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(iom-sim-render render_tool.cc)
