@@ -87,6 +87,9 @@ void SoftBiasSequencer::Report(const std::string& op, Outcome outcome,
     } else if (Trusted(source_) && options_.retry_trusted_failure &&
                !retried_) {
       retried_ = true;  // Next() offers the same op once more
+    } else if (RemainderCanReachGoal()) {
+      ++position_;  // a failure K allows for (a probe's): keep following K
+      retried_ = false;
     } else {
       deviated_ = true;
     }
@@ -99,6 +102,24 @@ void SoftBiasSequencer::Report(const std::string& op, Outcome outcome,
       return task_.GoalHolds(s.first);
     });
   }
+}
+
+// Whether the rest of K, run from a state the log still allows, reaches the
+// goal. An uncovering probe expects some of its ops to fail; abandoning it
+// at the first failure for the cheapest plan can run an op that hides the
+// state (unlocking a window that was perhaps never locked), so the encounter
+// would no longer reveal what the next one needs.
+bool SoftBiasSequencer::RemainderCanReachGoal() const {
+  for (const auto& [start, weight] : CurrentStates()) {
+    WorldState state = start;
+    for (size_t i = position_ + 1; i < procedure_.size(); ++i) {
+      const std::optional<int> op = task_.OpIndex(procedure_[i]);
+      if (!op) break;
+      task_.Apply(*op, state);
+      if (task_.GoalHolds(state)) return true;
+    }
+  }
+  return false;
 }
 
 // The expected ops to the goal of running `op` next under a uniform belief,

@@ -2,13 +2,16 @@
 // the simulator and the robot client (the paper's §III-D/E, realised with
 // the task model instead of a learned network).
 //
-// It follows the given procedure K while feedback agrees. When an op fails,
-// it updates its belief over hidden states (the start states consistent
-// with the outcomes so far) and recovers by planning with the task model, so
-// a wrong K costs retries, never the episode. A trusted K (recalled from
-// memory, or the oracle's) earns one re-attempt of a failed op before the
-// belief changes: under a correct memory a failure is most likely a slipped
-// grasp, and the re-attempt keeps the memory from being "corrected" by noise.
+// It follows the given procedure K while feedback agrees: while the rest of
+// K still reaches the goal from some start state the outcomes allow (so an
+// uncovering probe's expected failures do not end it). Otherwise, after a
+// failure, it updates its belief over hidden states (the start states
+// consistent with the outcomes so far) and recovers by planning with the
+// task model, so a wrong K costs retries, never the episode. A trusted K
+// (recalled from memory, or the oracle's) earns one re-attempt of a failed op
+// before the belief changes: under a correct memory a failure is most likely a
+// slipped grasp, and the re-attempt keeps the memory from being "corrected" by
+// noise.
 //
 // Thread-safety: none; one sequencer per encounter.
 #ifndef IOM_POLICY_SEQUENCER_H_
@@ -62,6 +65,7 @@ class SoftBiasSequencer {
  private:
   using WeightedStates = std::vector<std::pair<WorldState, int>>;
   WeightedStates CurrentStates() const;
+  bool RemainderCanReachGoal() const;
   std::string Plan() const;
   double ExpectedCost(const WeightedStates& belief, int depth) const;
   double CostOf(const WeightedStates& belief, int op, int depth,

@@ -6,6 +6,7 @@
 
 #include "proto/catalog.h"
 #include "proto/catalog_lookup.h"
+#include "proto/rule_distiller.h"
 
 namespace iom::policy {
 namespace {
@@ -52,6 +53,33 @@ TEST(SequencerTest, RecoversFromEveryWrongProcedureOnEveryTask) {
               << " K=" << nlohmann::json(k).dump();
           EXPECT_LE(e.ops, 10) << task.name();
         }
+      }
+    }
+  }
+}
+
+// What makes the next encounter cheap: a noise-free probe episode reveals
+// the hidden state (or a set of states sharing κ) on every catalog task.
+TEST(SequencerTest, AProbeEpisodeRevealsTheStateOnEveryTask) {
+  StatusOr<std::vector<Task>> tasks = BuiltinTasks();
+  ASSERT_TRUE(tasks.ok());
+  for (const Task& task : *tasks) {
+    for (const WorldState& s : task.hidden_states()) {
+      SoftBiasSequencer seq(task, task.probes().front(),
+                            ProcedureSource::kProbe);
+      WorldState state = s;
+      while (std::optional<std::string> op = seq.Next()) {
+        const bool ok = task.Apply(*task.OpIndex(*op), state);
+        seq.Report(*op, ok ? Outcome::kSucceeded : Outcome::kFailed,
+                   task.GoalHolds(state));
+      }
+      ASSERT_TRUE(seq.goal_reached()) << task.name();
+      const RuleDistillation d = DistillOutcomes(task, seq.log());
+      EXPECT_TRUE(d.revealed)
+          << task.name() << " " << task.DescribeState(s).dump() << ": "
+          << d.reason;
+      if (d.revealed) {
+        EXPECT_EQ(d.optimal, task.optimal_for(s)) << task.name();
       }
     }
   }
