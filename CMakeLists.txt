@@ -1,12 +1,36 @@
 cmake_minimum_required(VERSION 3.25)
+# Set before project() so that they win over CMake's own defaults.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING
+    "Release flags (-O2: -O3 compiles slower and measured no faster here)")
+# The sanitizer build (scripts/test-asan): -O1 keeps ASan's reports exact
+# while compiling and running far faster than -O0; -g1 gives stacks their
+# function names and lines; asserts stay on.
+set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g1" CACHE STRING "Sanitize build flags")
+set(CMAKE_EXE_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
+set(CMAKE_SHARED_LINKER_FLAGS_SANITIZE "" CACHE STRING "")
 project(iom VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Release at -O2 without -g is the default: it is what iomd ships as and what
+# the README's two commands build (-g roughly doubles the object files and
+# the link time on a 2-core machine). Developers who debug configure with
+# -DCMAKE_BUILD_TYPE=RelWithDebInfo or Debug.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+# A compiler cache outside the clone, shared by every clone on the machine:
+# CCACHE_BASEDIR makes the paths ccache hashes relative to the source tree,
+# so a clone in another folder hits the same entries.
+option(IOM_CCACHE "Compile through ccache when it is installed" ON)
+find_program(IOM_CCACHE_PROGRAM ccache)
+if(IOM_CCACHE AND IOM_CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env
+      CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1
+      ${IOM_CCACHE_PROGRAM})
 endif()
 
 option(IOM_WERROR "Treat compiler warnings as errors" OFF)
@@ -56,21 +80,32 @@ endif()
 
 include_directories(${CMAKE_SOURCE_DIR})
 
-# Helper: a GoogleTest executable registered with CTest.
+# The paths tests need, compiled once per build (tests/support/test_paths.h).
+if(IOM_BUILD_TESTS)
+  configure_file(cmake/test_paths.cc.in ${CMAKE_BINARY_DIR}/iom_test_paths.cc
+                 @ONLY)
+  add_library(iom_test_paths STATIC ${CMAKE_BINARY_DIR}/iom_test_paths.cc)
+  target_compile_options(iom_test_paths INTERFACE
+    -include tests/support/test_paths.h)
+endif()
+
+# Helper: a GoogleTest executable registered with CTest. LABELS takes any
+# number of labels (ctest -L selects by each).
 function(iom_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT IOM_BUILD_TESTS)
     return()
   endif()
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock
-                        GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} iom_test_paths
+                        GTest::gtest GTest::gmock GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CMAKE_BINARY_DIR}/tests)
-  target_compile_definitions(${name} PRIVATE
-    IOM_SOURCE_DIR="${CMAKE_SOURCE_DIR}" IOM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  # gtest_discover_tests writes PROPERTIES into a generated script, where a
+  # bare ';' would split the label list into separate property names.
+  string(REPLACE ";" "\\;" labels "${T_LABELS}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${T_LABELS}" ENVIRONMENT "IOM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    PROPERTIES LABELS "${labels}" ENVIRONMENT "IOM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endfunction()
 
 # Components, in dependency order. A folder joins the build once it has a

@@ -67,8 +67,7 @@ endif()
 
 # Starts build/bin/iomd as a real process (also used by tests/contract).
 add_library(iom_iomd_process STATIC test/iomd_process.cc)
-target_compile_definitions(iom_iomd_process PRIVATE
-  IOM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+target_link_libraries(iom_iomd_process PUBLIC iom_test_paths)
 
 iom_test(client_codec_test
   SOURCES test/codec_test.cc
@@ -108,7 +107,6 @@ iom_test(client_install_test
   LABELS "integration;install")
 target_compile_definitions(client_install_test PRIVATE
   IOM_CMAKE_COMMAND="${CMAKE_COMMAND}"
-  IOM_BUILD_DIR="${CMAKE_BINARY_DIR}"
   IOM_CONSUMER_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/consumer"
   IOM_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
 # A sanitized archive needs the sanitizer runtime in the consumer's link too.

@@ -7,9 +7,8 @@ if(IOM_BUILD_TESTS)
   add_library(iom_test_support STATIC support/child_process.cc
                                       support/daemon_process.cc
                                       support/scenes.cc)
-  target_link_libraries(iom_test_support PUBLIC ${IOM_OPENCV_LIBS})
-  target_compile_definitions(iom_test_support PUBLIC
-    IOM_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+  target_link_libraries(iom_test_support PUBLIC ${IOM_OPENCV_LIBS}
+                        iom_test_paths)
 endif()
 
 foreach(dir integration fault hostile contract fuzz deploy)
