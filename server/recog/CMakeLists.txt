@@ -9,6 +9,8 @@ add_library(iom_recog
   image.cc
   index.cc
   key_view.cc
+  prepare.cc
+  qr.cc
   recognizer.cc
   verify.cc
 )

@@ -4,13 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/objdetect.hpp>
-
-#include "server/recog/vote_index.h"
-#ifdef IOM_HAVE_WECHAT_QRCODE
-#include <opencv2/wechat_qrcode.hpp>
-#endif
 #include <shared_mutex>
 #include <unordered_map>
 
@@ -18,7 +11,9 @@
 #include "server/recog/embedder.h"
 #include "server/recog/features.h"
 #include "server/recog/index.h"
+#include "server/recog/prepare.h"
 #include "server/recog/verify.h"
+#include "server/recog/vote_index.h"
 
 namespace iom::recog {
 namespace {
@@ -73,54 +68,6 @@ Status CheckConfig(const RecognizerConfig& c) {
     return InvalidArgument("recognizer: bad key feature settings");
   }
   return Status::Ok();
-}
-
-// The finder-pattern search is the per-frame cost of QR support (most
-// frames carry no code), so it runs on a reduced grey image; only a frame
-// with a candidate pays for decoding, on a full-resolution crop.
-constexpr int kQrSearchSide = 480;
-
-std::string DecodeQrCrop(const cv::Mat& crop) {
-#ifdef IOM_HAVE_WECHAT_QRCODE
-  // Debian's cv::QRCodeDetector is built without its decoder (quirc).
-  cv::wechat_qrcode::WeChatQRCode decoder;
-  for (std::string& payload : decoder.detectAndDecode(crop)) {
-    if (!payload.empty()) return std::move(payload);
-  }
-  return "";
-#else
-  cv::QRCodeDetector decoder;
-  return decoder.detectAndDecode(crop);
-#endif
-}
-
-// QR codes are an explicit key: a robot operator may tag objects. Detectors
-// are made per call: they are not documented as re-entrant and cost
-// microseconds to construct.
-std::optional<std::string> FindQr(const cv::Mat& bgr) {
-  try {
-    cv::Mat gray;
-    cv::cvtColor(ShrinkToFit(bgr, kQrSearchSide), gray, cv::COLOR_BGR2GRAY);
-    const double scale = static_cast<double>(bgr.cols) / gray.cols;
-    cv::QRCodeDetector finder;
-    std::vector<cv::Point2f> corners;
-    if (!finder.detect(gray, corners) || corners.size() != 4) {
-      return std::nullopt;
-    }
-    for (cv::Point2f& p : corners) p *= scale;
-    cv::Rect box = cv::boundingRect(corners);
-    const int margin = std::max(box.width, box.height) / 4 + 8;
-    box = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin,
-                   box.height + 2 * margin) &
-          cv::Rect(0, 0, bgr.cols, bgr.rows);
-    // The decoder's cost grows with the crop; 400 px still leaves 3 px per
-    // module for codes up to version 15.
-    std::string payload = DecodeQrCrop(ShrinkToFit(bgr(box), 400));
-    if (!payload.empty()) return payload;
-  } catch (const cv::Exception&) {
-    // A detector failure means no readable code, not a bad frame.
-  }
-  return std::nullopt;
 }
 
 }  // namespace
@@ -192,27 +139,7 @@ class Recognizer::Impl {
 
 StatusOr<PreparedImage> Recognizer::Impl::Prepare(
     std::string_view bytes, const PrepareOptions& options) const {
-  PreparedImage out;
-  IOM_ASSIGN_OR_RETURN(cv::Mat frame,
-                       DecodeImage(bytes, config_.limits, &out.info));
-  IOM_ASSIGN_OR_RETURN(cv::Mat work, ToWorkingImage(frame, config_.key));
-  if (config_.detect_qr) out.qr_payload = FindQr(frame);
-  IOM_RETURN_IF_ERROR(ComputeBuiltinKey(work, config_.key, &out.key));
-  if (embedder_ != nullptr) {
-    IOM_ASSIGN_OR_RETURN(out.key.embedding, embedder_->Embed(work));
-    out.key.embedder_id = embedder_->id();
-  }
-  if (options.key_view_jpeg) {
-    try {
-      IOM_ASSIGN_OR_RETURN(
-          out.key_view_jpeg,
-          EncodeJpeg(ShrinkToFit(frame, config_.key_view_jpeg_max_side),
-                     config_.key_view_jpeg_quality));
-    } catch (const cv::Exception& e) {
-      return Internal(std::string("key view jpeg: ") + e.what());
-    }
-  }
-  return out;
+  return PrepareFrame(bytes, options, config_, embedder_.get());
 }
 
 Status Recognizer::Impl::CheckKeyFormat(const KeyView& key) const {
