@@ -525,9 +525,12 @@ components:
       name: name
       in: path
       required: true
-      description: task name, [A-Za-z0-9._-]+
+      description: >-
+        task name: 1-64 of lower-case letters, digits, "_" and "-" (the
+        task parser's rule; GET of any other name is 404)
       schema:
         type: string
+        pattern: "^[a-z0-9_-]{1,64}$"
   headers:
     X-Request-ID:
       description: on every response; also in error bodies and the access log
@@ -539,7 +542,9 @@ components:
         type: integer
   responses:
     BadRequest:
-      description: malformed (bad JSON, wrong type, bad base64, unknown field, bad id)
+      description: >-
+        malformed (bad JSON, wrong type, bad base64, unknown field, bad id,
+        a string over its maxLength)
       content:
         application/json:
           schema:
@@ -575,7 +580,10 @@ components:
           schema:
             $ref: "#/components/schemas/Error"
     PayloadTooLarge:
-      description: body, image, frame count or field over a limit
+      description: >-
+        the body, a decoded image, or a count (frames, operations,
+        conditioned_on, actions steps) over its limit. An over-long string
+        is a 400, not a 413.
       content:
         application/json:
           schema:
@@ -847,6 +855,7 @@ components:
           type: string
           enum: [done, pending, failed, skipped]
         procedure:
+          type: array
           allOf:
             - $ref: "#/components/schemas/Procedure"
           nullable: true
@@ -855,6 +864,7 @@ components:
         key_view_added:
           type: boolean
         self_correction:
+          type: object
           allOf:
             - $ref: "#/components/schemas/SelfCorrection"
           nullable: true
@@ -904,6 +914,7 @@ components:
         success:
           type: boolean
         conditioned_on:
+          type: array
           allOf:
             - $ref: "#/components/schemas/Procedure"
           nullable: true
@@ -917,6 +928,7 @@ components:
           type: string
           enum: [done, pending, failed, skipped]
         procedure:
+          type: array
           allOf:
             - $ref: "#/components/schemas/Procedure"
           nullable: true
@@ -1048,6 +1060,7 @@ components:
         procedure:
           $ref: "#/components/schemas/Procedure"
         previous:
+          type: array
           allOf:
             - $ref: "#/components/schemas/Procedure"
           nullable: true
@@ -1118,13 +1131,25 @@ components:
             $ref: "#/components/schemas/TaskSummary"
     Task:
       type: object
-      description: a task model (DESIGN.md §3); procedures and probes may be omitted (derived)
-      required: [variables, operations, goal]
+      description: >-
+        a task model (docs/design.md#the-task-model, docs/tasks.md);
+        procedures and probes may be omitted (derived). In PUT
+        /v1/tasks/{name} the name may be omitted (the path's is used).
+        Any other field is a 400.
+      required: [instruction, variables, operations, goal]
       properties:
         name:
           type: string
+          pattern: "^[a-z0-9_-]{1,64}$"
         instruction:
           type: string
+          minLength: 1
+          maxLength: 4096
+        description:
+          type: string
+          maxLength: 4096
+        version:
+          description: accepted and not used (a task file's own version, for its author)
         variables:
           type: object
         operations:
@@ -1144,6 +1169,7 @@ components:
           enum: [reset, persist]
         hints:
           type: string
+          maxLength: 4096
     TaskView:
       description: the task model as held (procedures and probes filled in), plus hidden_states
       allOf:
