@@ -22,8 +22,7 @@ target_link_libraries(iom_robot
 add_executable(iom-robot main.cc cli.cc)
 target_link_libraries(iom-robot PRIVATE iom_robot CLI11::CLI11 spdlog::spdlog)
 
-# Every robot test's suite is named Robot*: `ctest -R '^Robot'` runs them.
-# (iom_test's LABELS takes a single label.)
+# Every robot test carries the label robot as well: `ctest -L robot`.
 # Without a daemon: the camera on generated videos, the executors against
 # real commands and a loopback HTTP skill endpoint, the spool on disk.
 iom_test(robot_test
@@ -31,14 +30,14 @@ iom_test(robot_test
           test/robot_fixture.cc
   LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
        spdlog::spdlog
-  LABELS unit)
+  LABELS unit robot)
 # Against real iomd processes: the encounter loop and the iom-robot binary.
 iom_test(robot_integration_test
   SOURCES test/encounter_test.cc test/embedding_test.cc test/cli_test.cc
           test/robot_fixture.cc
   LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
        spdlog::spdlog
-  LABELS integration)
+  LABELS integration robot)
 if(TARGET robot_integration_test)
   add_dependencies(robot_integration_test iom-robot)
   if(TARGET iomd)

@@ -16,3 +16,14 @@ foreach(dir integration fault hostile contract fuzz deploy)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Several labels per test reach ctest, and -L selects by each of them
+# (docs/testing.md): the client install test is both integration and
+# install, the robot tests both unit/integration and robot.
+if(IOM_BUILD_TESTS AND TARGET client_install_test AND TARGET robot_test)
+  add_test(NAME ctest_labels_select_by_each
+    COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND}
+            -DBUILD_DIR=${CMAKE_BINARY_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/labels_check.cmake)
+  set_tests_properties(ctest_labels_select_by_each PROPERTIES LABELS unit)
+endif()
