@@ -12,6 +12,7 @@ add_library(iom_recog
   prepare.cc
   qr.cc
   recognizer.cc
+  region.cc
   verify.cc
 )
 target_link_libraries(iom_recog

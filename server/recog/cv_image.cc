@@ -7,8 +7,32 @@
 
 namespace iom::recog {
 
+namespace {
+
+int ReducedFlag(int scale) {
+  switch (scale) {
+    case 2:
+      return cv::IMREAD_REDUCED_COLOR_2;
+    case 4:
+      return cv::IMREAD_REDUCED_COLOR_4;
+    case 8:
+      return cv::IMREAD_REDUCED_COLOR_8;
+    default:
+      return cv::IMREAD_COLOR;
+  }
+}
+
+// A reduced decode rounds up in libjpeg and down in OpenCV's resize of
+// other formats: accept either.
+bool SizeMatches(int decoded, int header, int scale) {
+  return decoded == header / scale || decoded == (header + scale - 1) / scale;
+}
+
+}  // namespace
+
 StatusOr<cv::Mat> DecodeImage(std::string_view bytes, const ImageLimits& limits,
-                              ImageInfo* info) {
+                              ImageInfo* info, int scale) {
+  if (ReducedFlag(scale) == cv::IMREAD_COLOR) scale = 1;
   IOM_ASSIGN_OR_RETURN(ImageInfo inspected, InspectImage(bytes, limits));
   cv::Mat image;
   try {
@@ -16,7 +40,7 @@ StatusOr<cv::Mat> DecodeImage(std::string_view bytes, const ImageLimits& limits,
                       const_cast<char*>(bytes.data()));
     // IGNORE_ORIENTATION: the header dimensions checked above stay the
     // decoded dimensions; robots send frames as the camera produced them.
-    image = cv::imdecode(buf, cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
+    image = cv::imdecode(buf, ReducedFlag(scale) | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception& e) {
     return InvalidArgument(std::string(ImageFormatName(inspected.format)) +
                            ": decoder error: " + e.what());
@@ -25,7 +49,8 @@ StatusOr<cv::Mat> DecodeImage(std::string_view bytes, const ImageLimits& limits,
     return InvalidArgument(std::string(ImageFormatName(inspected.format)) +
                            ": corrupt image data");
   }
-  if (image.cols != inspected.width || image.rows != inspected.height) {
+  if (!SizeMatches(image.cols, inspected.width, scale) ||
+      !SizeMatches(image.rows, inspected.height, scale)) {
     return InvalidArgument("decoded size differs from the header");
   }
   if (info != nullptr) *info = inspected;

@@ -16,9 +16,11 @@ namespace iom::recog {
 
 // Gates `bytes` with InspectImage, then decodes to 8-bit BGR. A decode that
 // fails or yields other dimensions than the header declared is
-// kInvalidArgument.
+// kInvalidArgument. `scale` 2, 4 or 8 decodes at that reduction (a JPEG's
+// DCT scaling: much cheaper than decoding in full and shrinking); the size
+// is then the header's divided by `scale`, rounded up.
 StatusOr<cv::Mat> DecodeImage(std::string_view bytes, const ImageLimits& limits,
-                              ImageInfo* info);
+                              ImageInfo* info, int scale = 1);
 
 // Shrinks `image` so that its longest side is at most `max_side` (INTER_AREA,
 // never enlarges). Returns `image` itself when already small enough.

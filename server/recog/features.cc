@@ -151,10 +151,14 @@ StatusOr<cv::Mat> ToWorkingImage(const cv::Mat& bgr, const KeyConfig& config) {
   }
 }
 
-std::vector<float> GlobalDescriptor(const cv::Mat& bgr) {
+std::vector<float> GlobalDescriptor(const cv::Mat& bgr, const cv::Mat& mask) {
   std::vector<float> hist(kGlobalDims, 0.0f);
-  cv::Mat hsv;
+  cv::Mat hsv, weight;
   cv::cvtColor(ShrinkToFit(bgr, kGlobalMaxSide), hsv, cv::COLOR_BGR2HSV);
+  if (!mask.empty()) {
+    // INTER_AREA: a pixel on the mask's edge counts by its covered share.
+    cv::resize(mask, weight, hsv.size(), 0, 0, cv::INTER_AREA);
+  }
   // The object a robot is about to handle sits near the middle of its
   // view: weight pixels by a centred Gaussian so the background, which
   // changes with every approach, counts for less.
@@ -168,26 +172,29 @@ std::vector<float> GlobalDescriptor(const cv::Mat& bgr) {
     const float dy = (y + 0.5f - hsv.rows / 2.0f) / sy;
     const float wy = std::exp(-0.5f * dy * dy);
     const cv::Vec3b* row = hsv.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < hsv.cols; ++x)
-      AddPixel(row[x], wx[x] * wy, hist.data());
+    const uint8_t* m = weight.empty() ? nullptr : weight.ptr<uint8_t>(y);
+    for (int x = 0; x < hsv.cols; ++x) {
+      const float w = m == nullptr ? 1.0f : m[x] / 255.0f;
+      if (w > 0) AddPixel(row[x], w * wx[x] * wy, hist.data());
+    }
   }
   HellingerNormalize(&hist);
   return hist;
 }
 
 Status ComputeBuiltinKey(const cv::Mat& bgr, const KeyConfig& config,
-                         KeyView* key) {
+                         KeyView* key, const cv::Mat& mask) {
   try {
     key->width = bgr.cols;
     key->height = bgr.rows;
-    key->global = GlobalDescriptor(bgr);
+    key->global = GlobalDescriptor(bgr, mask);
     key->local_kind = config.local_kind;
     cv::Ptr<cv::Feature2D> detector = MakeDetector(config);
     if (detector == nullptr) return Status::Ok();
     cv::Mat gray, desc;
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
     std::vector<cv::KeyPoint> kps;
-    detector->detect(gray, kps);
+    detector->detect(gray, kps, mask);
     SpreadKeypoints(config.max_features, gray.size(), &kps);
     detector->compute(gray, kps, desc);
     StoreLocal(kps, desc, key);

@@ -14,14 +14,18 @@ namespace iom::recog {
 StatusOr<cv::Mat> ToWorkingImage(const cv::Mat& bgr, const KeyConfig& config);
 
 // Global colour descriptor of a BGR working image (see features.cc for the
-// layout), L2-normalised.
-std::vector<float> GlobalDescriptor(const cv::Mat& bgr);
+// layout), L2-normalised. With a mask (CV_8U, the image's size), pixels
+// count in proportion to it (0: not at all).
+std::vector<float> GlobalDescriptor(const cv::Mat& bgr,
+                                    const cv::Mat& mask = cv::Mat());
 inline constexpr int kGlobalDims = 18 * 4 * 3;
 
 // Fills width, height, global and the local features of `key` from a BGR
-// working image. Catches cv::Exception.
+// working image. With a mask (CV_8U, the image's size, nonzero: the
+// object), colour comes from the mask and keypoints are detected in it
+// (their patches may reach past it). Catches cv::Exception.
 Status ComputeBuiltinKey(const cv::Mat& bgr, const KeyConfig& config,
-                         KeyView* key);
+                         KeyView* key, const cv::Mat& mask = cv::Mat());
 
 }  // namespace iom::recog
 

@@ -1,37 +1,124 @@
 #include "server/recog/prepare.h"
 
+#include <algorithm>
+#include <chrono>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "server/recog/cv_image.h"
 #include "server/recog/embedder.h"
 #include "server/recog/features.h"
 #include "server/recog/qr.h"
+#include "server/recog/region.h"
 
 namespace iom::recog {
+namespace {
+
+class Stopwatch {
+ public:
+  // Milliseconds since the last call (or construction).
+  double Lap() {
+    const auto now = std::chrono::steady_clock::now();
+    const double ms =
+        std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    return ms;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point last_ =
+      std::chrono::steady_clock::now();
+};
+
+// The decoded frame must keep this many pixels on the object's longest
+// side: the working image and the key-view JPEG are made from it.
+int NeededSide(const RecognizerConfig& config, const PrepareOptions& options) {
+  return std::max(config.key.work_max_side,
+                  options.key_view_jpeg ? config.key_view_jpeg_max_side : 0);
+}
+
+Status ComputeKey(const RegionCrop& crop, const RecognizerConfig& config,
+                  const OnnxEmbedder* embedder, KeyView* key) {
+  IOM_ASSIGN_OR_RETURN(cv::Mat work, ToWorkingImage(crop.image, config.key));
+  cv::Mat mask;
+  if (!crop.mask.empty()) {
+    try {
+      cv::resize(crop.mask, mask, work.size(), 0, 0, cv::INTER_NEAREST);
+    } catch (const cv::Exception& e) {
+      return Internal(std::string("region mask: ") + e.what());
+    }
+  }
+  IOM_RETURN_IF_ERROR(ComputeBuiltinKey(work, config.key, key, mask));
+  if (embedder != nullptr) {
+    IOM_ASSIGN_OR_RETURN(key->embedding, embedder->Embed(work));
+    key->embedder_id = embedder->id();
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::string_view QrModeName(QrMode mode) {
+  switch (mode) {
+    case QrMode::kNever:
+      return "never";
+    case QrMode::kAuto:
+      return "auto";
+    case QrMode::kAlways:
+      return "always";
+  }
+  return "auto";
+}
+
+std::optional<QrMode> ParseQrMode(std::string_view name) {
+  for (QrMode m : {QrMode::kNever, QrMode::kAuto, QrMode::kAlways}) {
+    if (name == QrModeName(m)) return m;
+  }
+  return std::nullopt;
+}
 
 StatusOr<PreparedImage> PrepareFrame(std::string_view bytes,
                                      const PrepareOptions& options,
                                      const RecognizerConfig& config,
                                      const OnnxEmbedder* embedder) {
   PreparedImage out;
-  IOM_ASSIGN_OR_RETURN(cv::Mat frame,
-                       DecodeImage(bytes, config.limits, &out.info));
-  IOM_ASSIGN_OR_RETURN(cv::Mat work, ToWorkingImage(frame, config.key));
-  if (config.detect_qr) out.qr_payload = FindQr(frame);
-  IOM_RETURN_IF_ERROR(ComputeBuiltinKey(work, config.key, &out.key));
-  if (embedder != nullptr) {
-    IOM_ASSIGN_OR_RETURN(out.key.embedding, embedder->Embed(work));
-    out.key.embedder_id = embedder->id();
+  Stopwatch watch;
+  IOM_ASSIGN_OR_RETURN(const ImageInfo info,
+                       InspectImage(bytes, config.limits));
+  IOM_ASSIGN_OR_RETURN(const RegionPlan plan,
+                       PlanRegion(options.region, info, config.limits));
+  out.trace.decode_scale = DecodeScale(plan.box, NeededSide(config, options));
+  IOM_ASSIGN_OR_RETURN(
+      cv::Mat frame,
+      DecodeImage(bytes, config.limits, &out.info, out.trace.decode_scale));
+  out.trace.decode_ms = watch.Lap();
+  // The whole frame: a tag may sit beside the object rather than on it.
+  QrResult qr = FindQr(frame, options.qr.value_or(config.qr_mode));
+  out.qr_payload = std::move(qr.payload);
+  out.trace.qr_scanned = qr.scanned;
+  out.trace.qr_decodes = qr.decodes;
+  out.trace.qr_ms = watch.Lap();
+  RegionCrop crop;
+  try {
+    crop = CropRegion(frame, out.trace.decode_scale, plan);
+  } catch (const cv::Exception& e) {
+    return Internal(std::string("region: ") + e.what());
   }
+  IOM_RETURN_IF_ERROR(ComputeKey(crop, config, embedder, &out.key));
+  out.trace.key_ms = watch.Lap();
   if (options.key_view_jpeg) {
     try {
+      // With a region, what the key describes: re-preparing this JPEG
+      // without a region gives about the same key.
       IOM_ASSIGN_OR_RETURN(
           out.key_view_jpeg,
-          EncodeJpeg(ShrinkToFit(frame, config.key_view_jpeg_max_side),
+          EncodeJpeg(ShrinkToFit(crop.image(crop.object),
+                                 config.key_view_jpeg_max_side),
                      config.key_view_jpeg_quality));
     } catch (const cv::Exception& e) {
       return Internal(std::string("key view jpeg: ") + e.what());
     }
+    out.trace.jpeg_ms = watch.Lap();
   }
   return out;
 }

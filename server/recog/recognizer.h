@@ -57,6 +57,33 @@ struct ScoreModel {
   double area_floor = 0.005;
 };
 
+// Whether Prepare looks for a QR code (an explicit key a robot operator may
+// tag objects with). kAuto runs a cheap finder-pattern scan on every frame
+// and the decoder only where three finder patterns form a plausible code;
+// kAlways also runs the decoder on frames where the scan found nothing
+// (slow: ~100 ms more); kNever runs neither. See docs/recognition.md.
+enum class QrMode { kNever, kAuto, kAlways };
+// "never", "auto", "always".
+std::string_view QrModeName(QrMode mode);
+std::optional<QrMode> ParseQrMode(std::string_view name);
+
+// The part of a frame the object occupies (a detector's box or a
+// segmentation mask): the key is computed on it, the rest of the frame is
+// at most context. Exactly one of box and mask_png is set.
+struct RegionBox {
+  // Pixels of the frame as sent.
+  int x = 0;
+  int y = 0;
+  int width = 0;
+  int height = 0;
+};
+struct Region {
+  std::optional<RegionBox> box;
+  // A PNG of the frame's size (any bit depth, grey or colour); nonzero
+  // pixels are the object.
+  std::string mask_png;
+};
+
 struct RecognizerConfig {
   KeyConfig key;
   ImageLimits limits;
@@ -84,7 +111,7 @@ struct RecognizerConfig {
   std::string onnx_model_path;
   int onnx_input_size = 224;
   double embedding_weight = 0.5;
-  bool detect_qr = true;
+  QrMode qr_mode = QrMode::kAuto;  // deployment default
   // key_view_jpeg: longest side and quality.
   int key_view_jpeg_max_side = 640;
   int key_view_jpeg_quality = 85;
@@ -93,13 +120,29 @@ struct RecognizerConfig {
 
 struct PrepareOptions {
   bool key_view_jpeg = true;  // recall does not need it; skip the encode
+  std::optional<QrMode> qr = std::nullopt;  // this request's; unset: qr_mode
+  // Where the object is; unset: the whole frame. A region outside the
+  // frame, empty, or a mask that is not a PNG of the frame's size is
+  // kInvalidArgument naming "region.box" or "region.mask".
+  std::optional<Region> region = std::nullopt;
+};
+
+// What Prepare did, for tests, logs and the latency benchmark.
+struct PrepareTrace {
+  bool qr_scanned = false;  // the finder-pattern scan ran
+  int qr_decodes = 0;       // decoder runs (each 5-200 ms)
+  int decode_scale = 1;     // the frame was decoded at 1/decode_scale
+  double decode_ms = 0, qr_ms = 0, key_ms = 0, jpeg_ms = 0;
 };
 
 struct PreparedImage {
   ImageInfo info;                         // of the frame as sent
   std::optional<std::string> qr_payload;  // a decoded QR code in the frame
   KeyView key;
-  std::string key_view_jpeg;  // the frame, longest side <= 640, or empty
+  // The frame (with a region: the region's bounding box, what the key
+  // describes), longest side <= key_view_jpeg_max_side, or empty.
+  std::string key_view_jpeg;
+  PrepareTrace trace;
 };
 
 struct Candidate {
