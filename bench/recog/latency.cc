@@ -1,9 +1,11 @@
 #include "bench/recog/latency.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "bench/recog/metrics.h"
@@ -11,6 +13,12 @@
 
 namespace iom::recog::bench {
 namespace {
+
+PrepareOptions JpegOption(bool key_view_jpeg) {
+  PrepareOptions o;
+  o.key_view_jpeg = key_view_jpeg;
+  return o;
+}
 
 // The machine is shared (builds and tests of other components run
 // beside the benchmark), so wall time mostly measures the queue for a core.
@@ -43,6 +51,21 @@ std::vector<std::string> Frames(const Coil& coil, int n) {
   return out;
 }
 
+// The same scenes as a 1920x1080 camera would send them.
+std::vector<std::string> LargeFrames(const Coil& coil, int n) {
+  std::vector<std::string> out;
+  for (const std::string& small : Frames(coil, n)) {
+    const cv::Mat buf(1, static_cast<int>(small.size()), CV_8U,
+                      const_cast<char*>(small.data()));
+    cv::Mat img = cv::imdecode(buf, cv::IMREAD_COLOR), big;
+    cv::resize(img, big, cv::Size(1920, 1080), 0, 0, cv::INTER_CUBIC);
+    std::vector<uchar> jpeg;
+    cv::imencode(".jpg", big, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90});
+    out.emplace_back(jpeg.begin(), jpeg.end());
+  }
+  return out;
+}
+
 // A sparse non-negative unit vector, like a colour histogram of a few
 // dominant colours, so similarities spread as on real keys.
 std::vector<float> SyntheticGlobal(int dim, std::mt19937_64& rng) {
@@ -71,23 +94,82 @@ LatencyRow Row(std::string what, size_t stored, std::string index,
           ""};
 }
 
-std::vector<LatencyRow> KeyLatency(const Recognizer& rec,
-                                   const std::vector<std::string>& frames,
-                                   int samples) {
-  std::vector<double> with_qr, jpeg;
+struct StageTimes {
+  std::vector<double> total, decode, qr, key, jpeg;
+  int decoder_frames = 0;  // frames where the QR decoder ran
+};
+
+StageTimes TimePrepare(const Recognizer& rec,
+                       const std::vector<std::string>& frames, int samples,
+                       const PrepareOptions& options) {
+  StageTimes t;
   for (int i = 0; i < samples; ++i) {
     const std::string& f = frames[i % frames.size()];
-    auto t0 = Clock::now();
-    auto p = rec.Prepare(f, {.key_view_jpeg = false});
-    auto t1 = Clock::now();
-    auto pj = rec.Prepare(f, {.key_view_jpeg = true});
-    auto t2 = Clock::now();
-    if (!p.ok() || !pj.ok()) continue;
-    with_qr.push_back(Ms(t0, t1));
-    jpeg.push_back(Ms(t1, t2));
+    const auto t0 = Clock::now();
+    auto p = rec.Prepare(f, options);
+    const auto t1 = Clock::now();
+    if (!p.ok()) continue;
+    t.total.push_back(Ms(t0, t1));
+    t.decode.push_back(p->trace.decode_ms);
+    t.qr.push_back(p->trace.qr_ms);
+    t.key.push_back(p->trace.key_ms);
+    t.jpeg.push_back(p->trace.jpeg_ms);
+    if (p->trace.qr_decodes > 0) ++t.decoder_frames;
   }
-  return {Row("key (Prepare, 640x480 jpeg)", 0, "-", with_qr),
-          Row("key + key-view jpeg", 0, "-", jpeg)};
+  return t;
+}
+
+// Key time with each QR mode, then its stages (the stages are wall time of
+// the stage inside Prepare, which on a busy machine includes waiting).
+std::vector<LatencyRow> KeyLatency(const Recognizer& rec,
+                                   const std::vector<std::string>& frames,
+                                   const std::string& size, int samples) {
+  std::vector<LatencyRow> rows;
+  // Warm-up: first calls pay for page faults and lazy OpenCV set-up.
+  (void)TimePrepare(rec, frames, 8, PrepareOptions{});
+  for (QrMode mode : {QrMode::kNever, QrMode::kAuto, QrMode::kAlways}) {
+    PrepareOptions o;
+    o.key_view_jpeg = false;
+    o.qr = mode;
+    // kAlways decodes every frame: fewer samples keep the run short.
+    const int n = mode == QrMode::kAlways ? std::max(10, samples / 5) : samples;
+    const StageTimes t = TimePrepare(rec, frames, n, o);
+    const std::string m(QrModeName(mode));
+    LatencyRow r = Row("key, QR " + m + " (" + size + " jpeg)", 0, "-", t.total);
+    r.extra = t.total.empty() ? 0 : static_cast<double>(t.decoder_frames) / t.total.size();
+    r.extra_name = "decoder-ran share";
+    rows.push_back(r);
+    rows.push_back(Row("  decode", 0, "-", t.decode));
+    rows.push_back(Row("  QR " + m, 0, "-", t.qr));
+    rows.push_back(Row("  colour + ORB", 0, "-", t.key));
+  }
+  PrepareOptions o;
+  o.key_view_jpeg = true;
+  const StageTimes t = TimePrepare(rec, frames, samples, o);
+  rows.push_back(Row("key + key-view jpeg, QR auto (" + size + ")", 0, "-",
+                     t.total));
+  rows.push_back(Row("  key-view jpeg encode", 0, "-", t.jpeg));
+  return rows;
+}
+
+// Decoding a large camera frame in full versus at the reduction Prepare
+// picks (IMREAD_REDUCED_COLOR_2 for 1920x1080 and a 640-px key).
+std::vector<LatencyRow> DecodeLatency(const std::string& jpeg, int samples) {
+  std::vector<double> full, reduced;
+  const cv::Mat buf(1, static_cast<int>(jpeg.size()), CV_8U,
+                    const_cast<char*>(jpeg.data()));
+  for (int i = 0; i < samples; ++i) {
+    const auto t0 = Clock::now();
+    const cv::Mat a = cv::imdecode(buf, cv::IMREAD_COLOR);
+    const auto t1 = Clock::now();
+    const cv::Mat b = cv::imdecode(buf, cv::IMREAD_REDUCED_COLOR_2);
+    const auto t2 = Clock::now();
+    if (a.empty() || b.empty()) continue;
+    full.push_back(Ms(t0, t1));
+    reduced.push_back(Ms(t1, t2));
+  }
+  return {Row("decode 1920x1080 jpeg, full", 0, "-", full),
+          Row("decode 1920x1080 jpeg, reduced 1/2", 0, "-", reduced)};
 }
 
 // A recognizer holding `n` views: the real keys of `frames` under random
@@ -158,10 +240,22 @@ std::vector<LatencyRow> RunLatency(const Coil& coil, const LatencyOptions& o) {
   std::vector<LatencyRow> rows;
   auto rec = std::move(Recognizer::Create(o.config)).value();
   const std::vector<std::string> frames = Frames(coil, 64);
-  for (LatencyRow& r : KeyLatency(*rec, frames, o.samples)) rows.push_back(r);
+  for (LatencyRow& r : KeyLatency(*rec, frames, "640x480", o.samples)) {
+    rows.push_back(r);
+  }
+  const std::vector<std::string> large = LargeFrames(coil, 8);
+  for (LatencyRow& r : KeyLatency(*rec, large, "1920x1080", o.samples / 4)) {
+    if (r.what.find("QR auto") != std::string::npos ||
+        r.what.find("QR never") != std::string::npos) {
+      rows.push_back(r);
+    }
+  }
+  for (LatencyRow& r : DecodeLatency(large[0], o.samples / 4)) {
+    rows.push_back(r);
+  }
   std::vector<KeyView> pool;
   for (const std::string& f : frames) {
-    auto p = rec->Prepare(f, {.key_view_jpeg = false});
+    auto p = rec->Prepare(f, JpegOption(false));
     if (p.ok()) pool.push_back(std::move(p->key));
   }
   for (size_t n : o.recall_sizes) {
@@ -170,7 +264,7 @@ std::vector<LatencyRow> RunLatency(const Coil& coil, const LatencyOptions& o) {
     for (int i = 0; i < o.samples; ++i) {
       const std::string& f = frames[(i * 7) % frames.size()];
       auto t0 = Clock::now();
-      auto p = store->Prepare(f, {.key_view_jpeg = false});
+      auto p = store->Prepare(f, JpegOption(false));
       auto t1 = Clock::now();
       if (!p.ok()) continue;
       const Recognition r = store->Recognize(p->key);

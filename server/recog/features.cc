@@ -77,10 +77,13 @@ void StoreLocal(const std::vector<cv::KeyPoint>& kps, const cv::Mat& desc,
   key->descriptors.resize(kps.size() * bytes);
   for (size_t i = 0; i < kps.size(); ++i) {
     const cv::KeyPoint& k = kps[i];
+    // class_id: the keypoint's row in `desc` (ComputeBuiltinKey).
+    if (k.class_id < 0 || k.class_id >= desc.rows) continue;
     key->keypoints.push_back({k.pt.x, k.pt.y, k.size, k.angle});
-    std::copy_n(desc.ptr<uint8_t>(static_cast<int>(i)), bytes,
-                key->descriptors.begin() + i * bytes);
+    std::copy_n(desc.ptr<uint8_t>(k.class_id), bytes,
+                key->descriptors.begin() + (key->keypoints.size() - 1) * bytes);
   }
+  key->descriptors.resize(key->keypoints.size() * bytes);
 }
 
 // Weight of a point by its distance from the image centre (see the colour
@@ -194,9 +197,13 @@ Status ComputeBuiltinKey(const cv::Mat& bgr, const KeyConfig& config,
     cv::Mat gray, desc;
     cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
     std::vector<cv::KeyPoint> kps;
-    detector->detect(gray, kps, mask);
+    // One pass: detect() then compute() would build the scale pyramid
+    // twice; describing the over-detected keypoints costs less than that.
+    detector->detectAndCompute(gray, mask, kps, desc);
+    for (size_t i = 0; i < kps.size(); ++i) {
+      kps[i].class_id = static_cast<int>(i);  // its descriptor row
+    }
     SpreadKeypoints(config.max_features, gray.size(), &kps);
-    detector->compute(gray, kps, desc);
     StoreLocal(kps, desc, key);
   } catch (const cv::Exception& e) {
     return Internal(std::string("feature extraction: ") + e.what());

@@ -1,7 +1,7 @@
 #include "server/recog/prepare.h"
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -14,20 +14,25 @@
 namespace iom::recog {
 namespace {
 
+// CPU time of the calling thread: what a stage costs on one core, whatever
+// else the machine runs.
 class Stopwatch {
  public:
   // Milliseconds since the last call (or construction).
   double Lap() {
-    const auto now = std::chrono::steady_clock::now();
-    const double ms =
-        std::chrono::duration<double, std::milli>(now - last_).count();
+    const double now = Now();
+    const double ms = now - last_;
     last_ = now;
     return ms;
   }
 
  private:
-  std::chrono::steady_clock::time_point last_ =
-      std::chrono::steady_clock::now();
+  static double Now() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+  }
+  double last_ = Now();
 };
 
 // The decoded frame must keep this many pixels on the object's longest
