@@ -1,4 +1,4 @@
-# The wire contract of iomd's REST API v1 (DESIGN.md §6), as the daemon
+# The wire contract of iomd's REST API v1 (docs/design.md#rest-contract), as the daemon
 # implements it. docs/api.md is the same contract for people.
 #
 # Form: plain block-style YAML. Under `paths:` every route is a line
@@ -384,7 +384,7 @@ paths:
       operationId: putTask
       summary: Register or replace a task (stored; survives restarts)
       description: >-
-        Scope admin. The body is a task model (DESIGN.md §3); its name, if
+        Scope admin. The body is a task model (docs/tasks.md); its name, if
         given, must equal the path's (else 422). A malformed model (not an
         object, a missing or unknown field, a wrong type) answers 400; wrong
         values (an op a procedure lacks, an unreachable goal) answer 422.

@@ -8,3 +8,9 @@ target_link_libraries(iom_daemon
 add_executable(iomd main.cc)
 target_link_libraries(iomd PRIVATE iom_daemon spdlog::spdlog)
 install(TARGETS iomd RUNTIME DESTINATION bin)
+
+# Configuration precedence (flags > IOM_* > config file) on the real parser.
+iom_test(config_test
+  SOURCES test/config_test.cc
+  LIBS iom_daemon
+  LABELS unit)

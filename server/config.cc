@@ -1,7 +1,10 @@
 #include "server/config.h"
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <fstream>
+#include <memory>
+#include <vector>
 #include <sstream>
 
 #include "server/http/auth.h"
@@ -25,7 +28,10 @@ void AddOptions(CLI::App& app, DaemonConfig& c) {
       ->envname("IOM_ALLOW_UNAUTHENTICATED_REMOTE");
   app.add_option("--tasks-dir", c.tasks_dir, "extra task files (*.json)")
       ->envname("IOM_TASKS_DIR");
+  // spdlog reads an unknown name as "off", which would hide why a start
+  // failed.
   app.add_option("--log-level", c.log_level, "trace|debug|info|warn|error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}))
       ->envname("IOM_LOG_LEVEL")
       ->capture_default_str();
   app.add_option("--synchronous-full", c.synchronous_full,
@@ -137,14 +143,49 @@ std::string ReadSecretFile(const std::string& path) {
   return s;
 }
 
+// CLI11 (2.1.2, Debian 12) applies the config file before the environment,
+// and an option set by either is not set again, so a file key would beat its
+// IOM_* variable. Dropping, while the file is read, every key whose variable
+// is set lets the environment fill it afterwards: flags > IOM_* > file.
+class EnvFirstConfig final : public CLI::ConfigBase {
+ public:
+  explicit EnvFirstConfig(const CLI::App* app) : app_(app) {}
+
+  std::vector<CLI::ConfigItem> from_config(std::istream& input) const override {
+    std::vector<CLI::ConfigItem> items = CLI::ConfigBase::from_config(input);
+    std::erase_if(items, [this](const CLI::ConfigItem& item) {
+      if (!item.parents.empty()) return false;
+      const CLI::Option* opt = app_->get_option_no_throw("--" + item.name);
+      if (opt == nullptr || opt->get_envname().empty()) return false;
+      const char* value = std::getenv(opt->get_envname().c_str());
+      return value != nullptr && value[0] != '\0';
+    });
+    return items;
+  }
+
+ private:
+  const CLI::App* app_;
+};
+
 }  // namespace
 
 ParsedCommandLine ParseCommandLine(int argc, char** argv) {
   ParsedCommandLine parsed;
   DaemonConfig& c = parsed.config;
   CLI::App app{"iomd: instance-oriented procedure memory daemon"};
-  app.set_config("--config", "", "config file (TOML/INI key = value)")
-      ->envname("IOM_CONFIG");
+  // IOM_CONFIG names the file when --config does not. It is the config
+  // option's default, not its envname: CLI11 reads the file before it looks
+  // at the environment.
+  const char* config_env = std::getenv("IOM_CONFIG");
+  const std::string config_default = config_env ? config_env : "";
+  app.set_config("--config", config_default,
+                 "config file (TOML/INI key = value; env IOM_CONFIG)");
+  app.config_formatter(std::make_shared<EnvFirstConfig>(&app));
+  // A misspelt key (max_body_mb for max-body-mb) must not pass silently.
+  app.allow_config_extras(CLI::config_extras_mode::error);
+  // An option given twice takes the last value, as most daemons do, so a
+  // wrapper's defaults can be overridden by appending the same flag.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   bool print_config = false, version = false;
   std::string hash_token;
   app.add_flag("--print-config", print_config,
@@ -168,6 +209,11 @@ ParsedCommandLine ParseCommandLine(int argc, char** argv) {
     c.vlm_api_key = ReadSecretFile(c.vlm_api_key_file);
   if (auto* opt = app.get_option("--config"); opt && opt->count() > 0) {
     c.config_file = opt->as<std::string>();
+  } else if (!config_default.empty()) {
+    // CLI11 skips a missing default file silently; a named one must exist.
+    parsed.exit_code = 2;
+    parsed.output = "IOM_CONFIG: " + config_default + ": no such file\n";
+    return parsed;
   }
   if (version) {
     parsed.exit_code = 0;

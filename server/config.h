@@ -1,7 +1,7 @@
 // iomd's configuration: flags, IOM_* environment variables and an optional
 // config file (TOML/INI `key = value`, keys named like the long flags), in
-// that order of precedence (DESIGN.md §6; docs/operations.md lists every
-// key). Secrets (tokens, the VLM API key) come from files or the
+// that order of precedence (docs/design.md#rest-contract; docs/operations.md
+// lists every key). Secrets (tokens, the VLM API key) come from files or the
 // environment and are redacted when the configuration is printed.
 #ifndef IOM_SERVER_CONFIG_H_
 #define IOM_SERVER_CONFIG_H_

@@ -4,7 +4,8 @@
 if(TARGET iomd AND TARGET iom_iomd_process)
   iom_test(contract_test
     SOURCES contract_test.cc
-    LIBS iom_iomd_process PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+    LIBS iom_iomd_process iom_proto PkgConfig::HTTPLIB
+         nlohmann_json::nlohmann_json
     LABELS integration contract)
   add_dependencies(contract_test iomd)
 endif()
