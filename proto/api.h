@@ -1,4 +1,4 @@
-// The REST v1 request bodies as C++ values (DESIGN.md §6), parsed and
+// The REST v1 request bodies as C++ values (docs/api.md), parsed and
 // checked for shape. What needs the task (an op the task lacks: 422) is
 // checked by the service that has the catalog.
 #ifndef IOM_PROTO_API_H_

@@ -1,5 +1,5 @@
 // The task model: a task τ on an object class as a small state machine
-// (DESIGN.md §3). A Task is data loaded from schema/tasks/<name>.json; from it
+// (docs/design.md#the-task-model). A Task is data loaded from schema/tasks/<name>.json; from it
 // the paper's objects are computed rather than hand-coded:
 //   κ(s)  optimal_for(state)        c(p)  redundancy(seq, state)
 //   𝒦     procedures()              𝒰     probes()

@@ -1,4 +1,4 @@
-// The REST API v1 (DESIGN.md §6): binds HTTP routes to the memory service.
+// The REST API v1 (docs/api.md): binds HTTP routes to the memory service.
 // Parses and validates bodies (400/413/415 before the service sees them),
 // maps Status to HTTP once (through http::HttpResponse::Error), and shapes
 // the answers. No domain logic here.

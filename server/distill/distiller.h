@@ -1,6 +1,6 @@
 // Distillation 𝒟: (ξ, g) → K̂ ∈ 𝒦 for one encounter, choosing between the
 // rule distiller (outcomes reported) and the VLM (frames and actions only)
-// by the configured mode, as DESIGN.md §5 and the VLM issue describe:
+// by the configured mode, as docs/design.md#flows and docs/vlm.md describe:
 //   never    – rule distiller only; encounters without outcomes are skipped
 //   fallback – rule distiller when outcomes are given, the VLM otherwise or
 //              when the outcomes do not reveal the state

@@ -1,5 +1,5 @@
 // EncounterFlow: one POST /v1/encounters, from validation to the reply
-// (DESIGN.md §5). Everything slow (image decoding, recognition,
+// (docs/design.md#encounter). Everything slow (image decoding, recognition,
 // distillation) happens before the single write transaction, so the 201 is
 // sent only after everything it reports is committed.
 //

@@ -1,5 +1,5 @@
 // MemoryService: the instance-keyed procedure memory ℳ behind iomd's REST
-// API (DESIGN.md §5). It owns the flows, not the parts:
+// API (docs/design.md#flows). It owns the flows, not the parts:
 //   Recall        image → key → shortlist → verify → hit (K̂) or miss (probe)
 //   PostEncounter store durably, resolve the instance, distil, self-correct
 // and the inspection and administration queries. HTTP is not its business:

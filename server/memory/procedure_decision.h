@@ -1,5 +1,5 @@
 // What an encounter's distillation does to an instance's stored procedure:
-// the meta-memory of DESIGN.md §5 ("self-correction") as a pure function.
+// the meta-memory of docs/design.md#self-correction as a pure function.
 //
 // Given the current record, the memory's procedure the encounter ran (if it
 // ran one the memory gave it; judged instead of the stored one, which for

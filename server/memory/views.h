@@ -1,4 +1,4 @@
-// JSON renderings of store records for the REST API (DESIGN.md §6).
+// JSON renderings of store records for the REST API (docs/api.md).
 #ifndef IOM_SERVER_MEMORY_VIEWS_H_
 #define IOM_SERVER_MEMORY_VIEWS_H_
 

@@ -3,7 +3,7 @@
 //
 // It keeps a small pool of easy handles so that consecutive requests reuse
 // their keep-alive connections (and TLS sessions) instead of reconnecting;
-// TCP_NODELAY is on (see the Nagle pitfall in DESIGN.md). The response body
+// TCP_NODELAY is on (docs/design.md#connections-and-nagle). The response body
 // is capped both by Content-Length and while streaming, so an oversized
 // answer aborts the transfer instead of filling memory.
 //

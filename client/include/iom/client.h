@@ -110,7 +110,7 @@ class Client {
   // GET /v1/tasks/{name}.
   Result<TaskDocument> GetTask(const std::string& name);
   // PUT /v1/tasks/{name} (admin scope). `task_json` is the task model's
-  // JSON text (DESIGN.md §3); its "name", if any, must equal `name`.
+  // JSON text (docs/tasks.md); its "name", if any, must equal `name`.
   Result<TaskDocument> PutTask(const std::string& name,
                                const std::string& task_json);
 
