@@ -1,6 +1,7 @@
 // The task model: a task τ on an object class as a small state machine
-// (docs/design.md#the-task-model). A Task is data loaded from schema/tasks/<name>.json; from it
-// the paper's objects are computed rather than hand-coded:
+// (docs/design.md#the-task-model). A Task is data loaded from
+// schema/tasks/<name>.json; from it the paper's objects are computed rather
+// than hand-coded:
 //   κ(s)  optimal_for(state)        c(p)  redundancy(seq, state)
 //   𝒦     procedures()              𝒰     probes()
 //   K°(p) training_conditions(log)

@@ -1,5 +1,6 @@
 // Derivation of a task's candidate procedures 𝒦 and uncovering probes 𝒰
-// when the task file omits them (docs/design.md#the-task-model; the paper's ν(𝒦), §III-F).
+// when the task file omits them (docs/design.md#the-task-model; the
+// paper's ν(𝒦), §III-F).
 #ifndef IOM_PROTO_TASK_DERIVE_H_
 #define IOM_PROTO_TASK_DERIVE_H_
 
