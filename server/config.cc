@@ -4,8 +4,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
-#include <vector>
 #include <sstream>
+#include <vector>
 
 #include "server/http/auth.h"
 

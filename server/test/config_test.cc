@@ -42,9 +42,9 @@ class ConfigPrecedenceTest : public ::testing::Test {
     return ParseCommandLine(static_cast<int>(argv.size()), argv.data());
   }
 
-  static constexpr const char* kVariables[] = {
-      "IOM_MAX_BODY_MB", "IOM_DATA_DIR", "IOM_LISTEN", "IOM_CONFIG",
-      "IOM_LOG_LEVEL"};
+  static constexpr const char* kVariables[] = {"IOM_MAX_BODY_MB",
+                                               "IOM_DATA_DIR", "IOM_LISTEN",
+                                               "IOM_CONFIG", "IOM_LOG_LEVEL"};
   std::string dir_;
 };
 

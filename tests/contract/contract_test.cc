@@ -349,8 +349,8 @@ class ResponseSchemaTest : public ContractTest {
   }
 
   static std::string Frame(const std::string& name) {
-    return Base64Encode(client::testing::ReadFile(
-        SourceDir() + "/tests/data/coil/" + name));
+    return Base64Encode(
+        client::testing::ReadFile(SourceDir() + "/tests/data/coil/" + name));
   }
 
   json spec_;
@@ -361,9 +361,9 @@ TEST_F(ResponseSchemaTest, MainRoutesAnswerWhatTheSchemasRequire) {
   // A miss, the encounter that teaches it, a hit: every memory route sees
   // an instance with a procedure, a history and a key view.
   const std::string image = Frame("obj10__0.png");
-  const json miss = Call(
-      "POST", "/v1/recall", "/v1/recall", 200,
-      json{{"task", "microwave"}, {"image", {{"data", image}}}}.dump());
+  const json miss =
+      Call("POST", "/v1/recall", "/v1/recall", 200,
+           json{{"task", "microwave"}, {"image", {{"data", image}}}}.dump());
   ASSERT_TRUE(miss.is_object());
   EXPECT_FALSE(miss["hit"].get<bool>());
   const json encounter =
@@ -379,22 +379,22 @@ TEST_F(ResponseSchemaTest, MainRoutesAnswerWhatTheSchemasRequire) {
                 {"idempotency_key", "contract-1"}}
                .dump());
   ASSERT_TRUE(encounter.is_object());
-  const std::string id = std::to_string(encounter["instance_id"].get<int64_t>());
+  const std::string id =
+      std::to_string(encounter["instance_id"].get<int64_t>());
   const std::string eid =
       std::to_string(encounter["encounter_id"].get<int64_t>());
-  const json replay =
-      Call("POST", "/v1/encounters", "/v1/encounters", 200,
-           json{{"task", "microwave"},
-                {"recall_id", miss["recall_id"]},
-                {"first_frame", {{"data", image}}},
-                {"operations", {{{"op", "open-door"}}}},
-                {"success", true},
-                {"idempotency_key", "contract-1"}}
-               .dump());
-  const json hit = Call("POST", "/v1/recall", "/v1/recall", 200,
-                        json{{"task", "microwave"},
-                             {"image", {{"data", Frame("obj10__10.png")}}}}
-                            .dump());
+  const json replay = Call("POST", "/v1/encounters", "/v1/encounters", 200,
+                           json{{"task", "microwave"},
+                                {"recall_id", miss["recall_id"]},
+                                {"first_frame", {{"data", image}}},
+                                {"operations", {{{"op", "open-door"}}}},
+                                {"success", true},
+                                {"idempotency_key", "contract-1"}}
+                               .dump());
+  const json hit = Call(
+      "POST", "/v1/recall", "/v1/recall", 200,
+      json{{"task", "microwave"}, {"image", {{"data", Frame("obj10__10.png")}}}}
+          .dump());
   EXPECT_TRUE(hit.value("hit", false)) << hit.dump();
 
   Call("GET", "/v1/encounters/" + eid, "/v1/encounters/{id}", 200);
