@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <thread>
+#include <vector>
 
 namespace iom::robot {
 namespace {
@@ -34,6 +35,58 @@ StatusOr<std::string> Encode(const cv::Mat& frame, const FrameSpec& spec) {
     return Internal("camera: JPEG encoding failed");
   }
   return std::string(bytes.begin(), bytes.end());
+}
+
+// An image-sequence pattern's one conversion ("%d", "%03d"), as OpenCV's
+// CAP_IMAGES backend takes it; anything else with a '%' is not a pattern.
+bool FindSequencePattern(const std::string& source, size_t* at, size_t* len,
+                         int* width) {
+  const size_t percent = source.find('%');
+  if (percent == std::string::npos) return false;
+  size_t i = percent + 1;
+  int digits = 0;
+  while (i < source.size() &&
+         std::isdigit(static_cast<unsigned char>(source[i]))) {
+    digits = digits * 10 + (source[i] - '0');
+    if (digits > 9) return false;
+    ++i;
+  }
+  if (i >= source.size() || source[i] != 'd') return false;
+  if (source.find('%', i) != std::string::npos) return false;
+  *at = percent;
+  *len = i + 1 - percent;
+  *width = digits;
+  return true;
+}
+
+std::string SequenceFile(const std::string& source, size_t at, size_t len,
+                         int width, int index) {
+  std::string number = std::to_string(index);
+  if (static_cast<int>(number.size()) < width) {
+    number.insert(0, width - number.size(), '0');
+  }
+  return source.substr(0, at) + number + source.substr(at + len);
+}
+
+// A file source exists when its file does, or, for an image sequence
+// ("img%03d.png"), when its first image does: OpenCV starts at 0 or 1.
+Status CheckFileSource(const std::string& source, bool* sequence) {
+  std::error_code ec;
+  size_t at = 0, len = 0;
+  int width = 0;
+  *sequence = FindSequencePattern(source, &at, &len, &width);
+  if (!*sequence) {
+    if (std::filesystem::exists(source, ec)) return Status::Ok();
+    return NotFound("camera: " + source + ": no such file");
+  }
+  const std::string first = SequenceFile(source, at, len, width, 0);
+  const std::string second = SequenceFile(source, at, len, width, 1);
+  if (std::filesystem::exists(first, ec) ||
+      std::filesystem::exists(second, ec)) {
+    return Status::Ok();
+  }
+  return NotFound("camera: " + source + ": no such file (an image sequence " +
+                  "starts at " + first + " or " + second + ")");
 }
 
 }  // namespace
@@ -66,15 +119,17 @@ StatusOr<std::unique_ptr<VideoCamera>> VideoCamera::OpenUnguarded(
   if (kind == CameraKind::kDevice) {
     opened = capturer->capture.open(std::stoi(source));
   } else if (kind == CameraKind::kFile) {
-    std::error_code ec;
-    if (!std::filesystem::exists(source, ec)) {
-      return NotFound("camera: " + source + ": no such file");
-    }
+    bool sequence = false;
+    IOM_RETURN_IF_ERROR(CheckFileSource(source, &sequence));
     // Not CAP_ANY: it also hands a file name to the gPhoto2 backend, which
     // enumerates every USB camera (and leaks what libusb lists) before
-    // giving up on a file it cannot read.
-    for (int api : {cv::CAP_FFMPEG, cv::CAP_GSTREAMER, cv::CAP_IMAGES,
-                    cv::CAP_OPENCV_MJPEG}) {
+    // giving up on a file it cannot read. A pattern goes to the image
+    // sequence reader first, which needs no FFmpeg or GStreamer.
+    const std::vector<int> apis =
+        sequence ? std::vector<int>{cv::CAP_IMAGES, cv::CAP_FFMPEG}
+                 : std::vector<int>{cv::CAP_FFMPEG, cv::CAP_GSTREAMER,
+                                    cv::CAP_IMAGES, cv::CAP_OPENCV_MJPEG};
+    for (int api : apis) {
       if (capturer->capture.open(source, api)) {
         opened = true;
         break;

@@ -3,8 +3,9 @@
 // VideoCapture adapter (the only OpenCV user in robot/ outside its tests).
 //
 // A source string names a device index ("0"), a video or image file
-// ("approach.avi", "/dev/video2"), or a stream URL ("rtsp://cam/1",
-// "http://cam:8080/video"; anything with "://").
+// ("approach.avi", "/dev/video2"), an image sequence ("frames/img%03d.png":
+// one printf-style %d or %0Nd, numbered from 0 or 1), or a stream URL
+// ("rtsp://cam/1", "http://cam:8080/video"; anything with "://").
 //
 // Thread-safety: a FrameSource is used by one thread at a time.
 #ifndef IOM_ROBOT_CAMERA_H_

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <vector>
 
 #include "robot/test/robot_fixture.h"
 
@@ -73,6 +75,53 @@ TEST_F(RobotCameraTest, FramesAreDownscaledJpegsUntilTheFileEnds) {
   StatusOr<std::string> past_end = (*camera)->Capture({320, 80});
   ASSERT_FALSE(past_end.ok());
   EXPECT_EQ(past_end.status().code(), StatusCode::kNotFound);
+}
+
+// The image-sequence backend docs/robot.md lists: `--camera 'img%d.png'`
+// names files img0.png, img1.png, ... (or from 1), here COIL-100
+// photographs from tests/data, and the pattern itself is not a file.
+TEST_F(RobotCameraTest, ImageSequencePatternReadsItsFilesInOrder) {
+  const std::string coil = std::string(IOM_SOURCE_DIR) + "/tests/data/coil/";
+  const std::vector<std::string> views = {"obj14__0.png", "obj14__10.png",
+                                          "obj14__350.png"};
+  for (size_t i = 0; i < views.size(); ++i) {
+    std::filesystem::copy_file(coil + views[i],
+                               Path("img" + std::to_string(i + 1) + ".png"));
+  }
+  const std::string pattern = Path("img%d.png");
+  StatusOr<std::unique_ptr<VideoCamera>> camera = VideoCamera::Open(pattern);
+  ASSERT_TRUE(camera.ok()) << camera.status().ToString();
+  EXPECT_EQ((*camera)->kind(), CameraKind::kFile);
+  for (size_t i = 0; i < views.size(); ++i) {
+    StatusOr<std::string> frame = (*camera)->Capture({640, 90});
+    ASSERT_TRUE(frame.ok()) << i << ": " << frame.status().ToString();
+    const cv::Mat expected = cv::imread(coil + views[i], cv::IMREAD_COLOR);
+    EXPECT_EQ(DecodedSize(*frame), expected.size()) << i;
+  }
+  StatusOr<std::string> past_end = (*camera)->Capture({640, 90});
+  ASSERT_FALSE(past_end.ok());
+  EXPECT_EQ(past_end.status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(RobotCameraTest, ZeroPaddedSequenceFromZero) {
+  const std::string coil = std::string(IOM_SOURCE_DIR) + "/tests/data/coil/";
+  std::filesystem::copy_file(coil + "obj1__0.png", Path("f000.png"));
+  std::filesystem::copy_file(coil + "obj1__10.png", Path("f001.png"));
+  StatusOr<std::unique_ptr<VideoCamera>> camera =
+      VideoCamera::Open(Path("f%03d.png"));
+  ASSERT_TRUE(camera.ok()) << camera.status().ToString();
+  EXPECT_TRUE((*camera)->Capture({640, 90}).ok());
+  EXPECT_TRUE((*camera)->Capture({640, 90}).ok());
+  EXPECT_FALSE((*camera)->Capture({640, 90}).ok());
+}
+
+TEST_F(RobotCameraTest, SequenceWithoutItsFirstImageIsAClearError) {
+  const std::string pattern = Path("none%d.png");
+  StatusOr<std::unique_ptr<VideoCamera>> camera = VideoCamera::Open(pattern);
+  ASSERT_FALSE(camera.ok());
+  EXPECT_EQ(camera.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(camera.status().message().find(pattern), std::string::npos);
+  EXPECT_NE(camera.status().message().find("none0.png"), std::string::npos);
 }
 
 }  // namespace
