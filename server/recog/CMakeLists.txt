@@ -9,6 +9,7 @@ add_library(iom_recog
   image.cc
   index.cc
   key_view.cc
+  key_view_policy.cc
   prepare.cc
   qr.cc
   recognizer.cc
@@ -41,9 +42,12 @@ iom_test(recog_test
     test/image_test.cc
     test/index_test.cc
     test/key_view_test.cc
+    test/key_view_policy_test.cc
     test/vote_index_test.cc
     test/onnx_test.cc
+    test/prepare_test.cc
     test/recognizer_test.cc
+    test/region_test.cc
     test/test_images.cc
   LIBS iom_recog ${IOM_OPENCV_LIBS} Threads::Threads
   LABELS unit)

@@ -11,6 +11,7 @@
 #include "server/recog/embedder.h"
 #include "server/recog/features.h"
 #include "server/recog/index.h"
+#include "server/recog/key_view_policy.h"
 #include "server/recog/prepare.h"
 #include "server/recog/verify.h"
 #include "server/recog/vote_index.h"
@@ -104,6 +105,9 @@ class Recognizer::Impl {
   void RemoveInstance(int64_t instance_id);
   Recognition Recognize(const KeyView& query) const;
   bool IsNovelView(int64_t instance_id, const KeyView& key) const;
+  StatusOr<KeyViewDecision> DecideKeyView(int64_t instance_id,
+                                          const KeyView& key) const;
+  void RemoveView(int64_t view_id);
 
   size_t instance_count() const {
     std::shared_lock lock(mu_);
@@ -321,6 +325,45 @@ bool Recognizer::Impl::IsNovelView(int64_t instance_id,
   return CheckKeyFormat(key).ok();
 }
 
+// Scores the new view against each stored view of the instance, and the
+// stored views against each other when the cap makes one of them go.
+StatusOr<KeyViewDecision> Recognizer::Impl::DecideKeyView(
+    int64_t instance_id, const KeyView& key) const {
+  IOM_RETURN_IF_ERROR(CheckKeyFormat(key));
+  std::vector<ViewPtr> views;
+  {
+    std::shared_lock lock(mu_);
+    auto it = views_of_instance_.find(instance_id);
+    if (it != views_of_instance_.end()) {
+      for (uint64_t h : it->second) views.push_back(views_.at(h));
+    }
+  }
+  std::vector<StoredViewSimilarity> sims(views.size());
+  for (size_t i = 0; i < views.size(); ++i) {
+    sims[i].view_id = views[i]->view_id;
+    sims[i].to_new = Score(key, *views[i]).score;
+  }
+  const int cap = config_.max_views_per_instance;
+  if (NeedsSiblings(sims, cap, config_.novelty_threshold)) {
+    for (size_t i = 0; i < views.size(); ++i) {
+      for (size_t j = i + 1; j < views.size(); ++j) {
+        const double s = Score(views[i]->key, *views[j]).score;
+        for (size_t k : {i, j}) {
+          sims[k].nearest_sibling = std::max(sims[k].nearest_sibling, s);
+          sims[k].mean_sibling += s / static_cast<double>(views.size() - 1);
+        }
+      }
+    }
+  }
+  return ChooseKeyView(sims, cap, config_.novelty_threshold);
+}
+
+void Recognizer::Impl::RemoveView(int64_t view_id) {
+  std::unique_lock lock(mu_);
+  auto it = handle_of_view_.find(view_id);
+  if (it != handle_of_view_.end()) RemoveViewLocked(it->second);
+}
+
 StatusOr<std::unique_ptr<Recognizer>> Recognizer::Create(
     const RecognizerConfig& config) {
   IOM_RETURN_IF_ERROR(CheckConfig(config));
@@ -354,6 +397,11 @@ Recognition Recognizer::Recognize(const KeyView& query) const {
 bool Recognizer::IsNovelView(int64_t instance_id, const KeyView& key) const {
   return impl_->IsNovelView(instance_id, key);
 }
+StatusOr<KeyViewDecision> Recognizer::DecideKeyView(int64_t instance_id,
+                                                    const KeyView& key) const {
+  return impl_->DecideKeyView(instance_id, key);
+}
+void Recognizer::RemoveView(int64_t view_id) { impl_->RemoveView(view_id); }
 size_t Recognizer::instance_count() const { return impl_->instance_count(); }
 size_t Recognizer::view_count() const { return impl_->view_count(); }
 const RecognizerConfig& Recognizer::config() const { return impl_->config(); }

@@ -78,10 +78,10 @@ struct RegionBox {
   int height = 0;
 };
 struct Region {
-  std::optional<RegionBox> box;
+  std::optional<RegionBox> box = std::nullopt;
   // A PNG of the frame's size (any bit depth, grey or colour); nonzero
   // pixels are the object.
-  std::string mask_png;
+  std::string mask_png = {};
 };
 
 struct RecognizerConfig {
@@ -145,6 +145,15 @@ struct PreparedImage {
   PrepareTrace trace;
 };
 
+// DecideKeyView's answer for a new key view of an instance.
+struct KeyViewDecision {
+  enum class Action { kAdd, kReplace, kSkip };
+  Action action = Action::kSkip;
+  int64_t replace_view_id = 0;  // kReplace: the stored view that goes
+  double nearest = 0;  // score against the most similar stored view
+  std::string reason;  // for logs
+};
+
 struct Candidate {
   int64_t instance_id = 0;
   double score = 0;  // calibrated fused score in [0, 1]
@@ -188,6 +197,20 @@ class Recognizer {
   // True when the instance has fewer than max_views_per_instance views and
   // none of them is as similar as novelty_threshold to `key`.
   bool IsNovelView(int64_t instance_id, const KeyView& key) const;
+  // Whether to keep a new key view of an instance, over the whole
+  // encounter (policy in key_view_policy.h and docs/recognition.md): kSkip
+  // a near duplicate of a stored view (novelty_threshold); kAdd under
+  // max_views_per_instance; at the cap, kReplace the most redundant stored
+  // view (the one whose nearest sibling is most similar, never the first)
+  // or kSkip when the new view is itself the most redundant. On kReplace,
+  // RemoveView(replace_view_id) then AddView the new one (or AddView under
+  // replace_view_id). kFailedPrecondition for a key of another format.
+  // Costs one verification per stored view, plus the siblings' pairs at
+  // the cap (28 at 8 views, ~1 ms each).
+  StatusOr<KeyViewDecision> DecideKeyView(int64_t instance_id,
+                                          const KeyView& key) const;
+  // Forgets one key view; no-op when unknown.
+  void RemoveView(int64_t view_id);
 
   size_t instance_count() const;
   size_t view_count() const;
