@@ -77,6 +77,12 @@ void AddMemoryOptions(CLI::App& app, DaemonConfig& c) {
   app.add_option("--onnx-model", c.onnx_model,
                  "recognition: optional ONNX CNN embedder")
       ->envname("IOM_ONNX_MODEL");
+  app.add_option("--qr", c.qr,
+                 "recognition: look for QR codes never, auto (decode only "
+                 "where a code is plausible) or always; requests may override")
+      ->envname("IOM_QR")
+      ->check(CLI::IsMember({"never", "auto", "always"}))
+      ->capture_default_str();
   app.add_option("--add-key-views", c.add_key_views,
                  "add encounter first frames as key views")
       ->envname("IOM_ADD_KEY_VIEWS")
@@ -256,6 +262,7 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "\n"
       << "max-views-per-instance = " << c.max_views_per_instance << "\n"
       << "onnx-model = " << c.onnx_model << "\n"
+      << "qr = " << c.qr << "\n"
       << "add-key-views = " << c.add_key_views << "\n"
       << "ambiguity-threshold = " << c.ambiguity_threshold << "\n"
       << "vlm-distill = " << c.vlm_distill << "\n"

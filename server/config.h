@@ -37,6 +37,7 @@ struct DaemonConfig {
   std::optional<double> accept_threshold;
   int max_views_per_instance = 8;
   std::string onnx_model;
+  std::string qr = "auto";  // QR codes in frames: never, auto, always
   // Memory.
   bool add_key_views = true;
   int ambiguity_threshold = 2;

@@ -132,6 +132,7 @@ Status Daemon::OpenRecognition(const DaemonConfig& config) {
   if (config.accept_threshold) rc.accept_threshold = *config.accept_threshold;
   rc.max_views_per_instance = config.max_views_per_instance;
   rc.onnx_model_path = config.onnx_model;
+  rc.qr_mode = recog::ParseQrMode(config.qr).value_or(recog::QrMode::kAuto);
   IOM_ASSIGN_OR_RETURN(parts_->recognizer, recog::Recognizer::Create(rc));
   return Status::Ok();
 }

@@ -12,6 +12,8 @@ add_library(iom_http
   auth.cc
   connections.cc
   errors.cc
+  event_loop.cc
+  fair_limits.cc
   http_server.cc
   limits.cc
   message.cc
@@ -21,6 +23,7 @@ add_library(iom_http
   router.cc
   scope.cc
   socket_io.cc
+  worker_pool.cc
 )
 target_link_libraries(iom_http
   PUBLIC iom_proto iom_metrics nlohmann_json::nlohmann_json
@@ -41,6 +44,7 @@ iom_test(http_server_test
   SOURCES
     test/http_server_test.cc
     test/http_server_limits_test.cc
+    test/http_server_fairness_test.cc
     test/test_client.cc
   LIBS iom_http PkgConfig::HTTPLIB spdlog::spdlog nlohmann_json::nlohmann_json
   LABELS integration)

@@ -1,11 +1,14 @@
 // The cpp-httplib glue. How the library (0.11.4) is bent into shape:
 //
-// - process_and_close_socket (virtual) is overridden, so the connection
-//   loop is ours (connections.h): one ConnIo per connection (deadlines,
-//   header budget, a read buffer that survives between pipelined
-//   requests), keep-alive waits that end on Stop(), the close decision
-//   after each request, and a lingering close when the client may still be
-//   sending. Each request is handed to the library's protected
+// - The library only binds. Its accept loop (listen_after_bind, one
+//   blocking thread per connection) is not used: our event loop
+//   (event_loop.h) accepts, applies the connection caps, and reads each
+//   request head without a thread; a complete head goes to our worker
+//   pool (worker_pool.h) with the bytes read so far, where one ConnIo
+//   (deadlines, header budget, those bytes first) serves that one request
+//   (connections.h: the close decision, a lingering close when the client
+//   may still be sending), and a kept-alive connection goes back to the
+//   loop. Each request is handed to the library's protected
 //   process_request() for parsing, through a Stream over the ConnIo.
 // - The library's own parsing stops at the head: the pre-routing handler
 //   (run after the head, before the library would read a body) does the
@@ -18,10 +21,8 @@
 //   too large or too slow) a JSON body; the post-routing handler, which
 //   runs just before the head is written, sets X-Request-ID and
 //   Connection: close.
-// - new_task_queue supplies the worker pool, which counts connections and
-//   refuses those over the limit on the accepting thread.
 // Hooks find their request through a thread_local: process_request runs
-// them all on the connection's thread.
+// them all on the worker serving the request.
 #include "server/http/http_server.h"
 
 #include <httplib.h>
@@ -39,9 +40,11 @@
 #include <thread>
 
 #include "server/http/connections.h"
+#include "server/http/event_loop.h"
 #include "server/http/errors.h"
 #include "server/http/pipeline.h"
 #include "server/http/request_id.h"
+#include "server/http/worker_pool.h"
 
 namespace iom::http {
 namespace {
@@ -52,8 +55,6 @@ using LibResponse = httplib::Response;
 using HandlerResult = httplib::Server::HandlerResponse;
 
 thread_local RequestCtx* t_request = nullptr;
-// Set while the accepting thread refuses a connection over the limit.
-thread_local bool t_refuse = false;
 
 bool PollNow(int fd, short events, std::chrono::milliseconds timeout) {
   pollfd p{fd, events, 0};
@@ -155,8 +156,9 @@ class HttpServer::Impl {
 
  private:
   class LibServer;
-  class WorkerQueue;
   void Configure(httplib::Server& server);
+  // On a worker: one request of a connection whose head is complete.
+  void Serve(std::unique_ptr<PendingConn> conn);
   // Library hooks.
   void OnHeadParsed(LibRequest& r);
   bool Precheck(const LibRequest& r, LibResponse& res);
@@ -170,7 +172,8 @@ class HttpServer::Impl {
   Pipeline pipeline_;
   std::unique_ptr<LibServer> lib_;
   std::unique_ptr<Connections> conns_;  // from Start() until Stop() ends
-  std::thread listen_thread_;
+  std::unique_ptr<WorkerPool> pool_;
+  std::unique_ptr<EventLoop> loop_;
   const std::function<void(LibRequest&)> setup_;
   std::atomic<bool> started_{false};
   int port_ = 0;
@@ -181,81 +184,18 @@ class HttpServer::Impl::LibServer final : public httplib::Server {
   explicit LibServer(Impl* impl) : impl_(impl) {}
   int listen_fd() const { return svr_sock_; }
 
- private:
-  bool process_and_close_socket(socket_t sock) override {
-    Connections& conns = *impl_->conns_;
-    if (t_refuse) {
-      conns.Refuse(sock);
-      return true;
-    }
-    conns.Serve(sock, [this](RequestCtx& ctx, bool last, bool* closed) {
-      StreamAdapter stream(ctx.io, impl_->options_.read_timeout,
-                           impl_->options_.write_timeout);
-      t_request = &ctx;
-      const bool ok = process_request(stream, last, *closed, impl_->setup_);
-      t_request = nullptr;
-      return ok;
-    });
-    return true;
-  }
-
-  Impl* const impl_;
-};
-
-// The library's connection task queue: a fixed pool of worker threads.
-class HttpServer::Impl::WorkerQueue final : public httplib::TaskQueue {
- public:
-  WorkerQueue(Impl* impl, size_t threads) : impl_(impl) {
-    for (size_t i = 0; i < std::max<size_t>(1, threads); ++i) {
-      threads_.emplace_back([this] { Loop(); });
-    }
-  }
-
-  void enqueue(std::function<void()> fn) override {
-    if (!impl_->conns_->Admit()) {
-      t_refuse = true;  // fn() -> process_and_close_socket -> refuse
-      fn();
-      t_refuse = false;
-      return;
-    }
-    {
-      std::lock_guard lock(mu_);
-      jobs_.push_back(std::move(fn));
-    }
-    cv_.notify_one();
-  }
-
-  void shutdown() override {
-    {
-      std::lock_guard lock(mu_);
-      shutdown_ = true;
-    }
-    cv_.notify_all();
-    for (auto& t : threads_) t.join();
-    threads_.clear();
+  // Parses and answers one request (library hooks included) on ctx.io.
+  bool Process(RequestCtx& ctx, bool last, bool* closed) {
+    StreamAdapter stream(ctx.io, impl_->options_.read_timeout,
+                         impl_->options_.write_timeout);
+    t_request = &ctx;
+    const bool ok = process_request(stream, last, *closed, impl_->setup_);
+    t_request = nullptr;
+    return ok;
   }
 
  private:
-  void Loop() {
-    for (;;) {
-      std::function<void()> job;
-      {
-        std::unique_lock lock(mu_);
-        cv_.wait(lock, [&] { return shutdown_ || !jobs_.empty(); });
-        if (jobs_.empty()) return;  // shutting down, queue drained
-        job = std::move(jobs_.front());
-        jobs_.pop_front();
-      }
-      job();
-    }
-  }
-
   Impl* const impl_;
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> jobs_;
-  bool shutdown_ = false;
-  std::vector<std::thread> threads_;
 };
 
 HttpServer::Impl::Impl(ServerOptions options, metrics::Registry* registry,
@@ -304,9 +244,6 @@ void HttpServer::Impl::Configure(httplib::Server& s) {
       [this](const LibRequest&, LibResponse& res, std::exception_ptr ep) {
         OnException(res, ep);
       });
-  s.new_task_queue = [this] {
-    return new WorkerQueue(this, options_.worker_threads);
-  };
 }
 
 StatusOr<int> HttpServer::Impl::Start() {
@@ -330,14 +267,21 @@ StatusOr<int> HttpServer::Impl::Start() {
   // would see SYNs dropped. listen() again only raises the backlog.
   ::listen(lib_->listen_fd(), options_.listen_backlog);
   conns_ = std::make_unique<Connections>(options_, &pipeline_);
-  listen_thread_ = std::thread([this] {
-    if (!lib_->listen_after_bind() && !conns_->stopping()) {
-      spdlog::error("http: accept loop failed: {}", std::strerror(errno));
-    }
-  });
-  // stop() is a no-op until the accept loop runs; wait for it.
-  for (int i = 0; i < 5000 && !lib_->is_running(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  pool_ = std::make_unique<WorkerPool>(options_.worker_threads);
+  loop_ = std::make_unique<EventLoop>(
+      options_, conns_.get(), [this](std::unique_ptr<PendingConn> conn) {
+        // std::function needs a copyable job: the connection rides in a
+        // shared_ptr until the worker takes it.
+        auto held = std::make_shared<std::unique_ptr<PendingConn>>(
+            std::move(conn));
+        pool_->Submit([this, held] { Serve(std::move(*held)); });
+      });
+  if (Status st = loop_->Start(lib_->listen_fd()); !st.ok()) {
+    loop_.reset();
+    pool_.reset();
+    conns_.reset();
+    lib_.reset();
+    return st;
   }
   started_ = true;
   port_ = port;
@@ -348,11 +292,23 @@ StatusOr<int> HttpServer::Impl::Start() {
 void HttpServer::Impl::Stop(std::chrono::milliseconds drain) {
   if (!started_ || !conns_ || conns_->stopping()) return;
   conns_->BeginStop();
-  lib_->stop();  // closes the listener
+  loop_->BeginStop();  // closes the listener and idle connections
   conns_->Drain(drain);
-  listen_thread_.join();  // the library joins the workers
-  conns_.reset();         // closes lingering sockets
+  loop_->Stop();
+  pool_->Shutdown();  // queued connections are refused, workers joined
+  loop_.reset();
+  pool_.reset();
+  conns_.reset();  // closes lingering sockets
   spdlog::info("http: stopped");
+}
+
+void HttpServer::Impl::Serve(std::unique_ptr<PendingConn> conn) {
+  conns_->ServeOne(
+      std::move(conn),
+      [this](RequestCtx& ctx, bool last, bool* closed) {
+        return lib_->Process(ctx, last, closed);
+      },
+      [this](std::unique_ptr<PendingConn> c) { loop_->Resume(std::move(c)); });
 }
 
 void HttpServer::Impl::OnHeadParsed(LibRequest& r) {
@@ -378,7 +334,7 @@ bool HttpServer::Impl::Precheck(const LibRequest& r, LibResponse& res) {
   for (const auto& [name, value] : r.headers) {
     if (!IsPseudoHeader(name)) req.headers.emplace(name, value);
   }
-  req.remote_addr = ctx->io->peer_ip();
+  req.remote_addr = ctx->state.remote_addr;  // the forwarded client, if any
   req.request_id = ctx->state.request_id;
   auto rejected = pipeline_.Precheck(&ctx->state, &req);
   if (!rejected) return true;

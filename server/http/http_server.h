@@ -15,9 +15,11 @@
 //   ...
 //   server.Stop(std::chrono::seconds(10));
 //
-// Every request goes through these steps on one connection thread:
-//  1. The head is read under header_timeout / max_header_bytes /
-//     max_header_count (else 408 / 431 and the connection closes).
+// Every request goes through these steps:
+//  1. The event loop thread reads the head without blocking, under
+//     header_timeout / max_header_bytes / max_header_count (else 408 / 431
+//     and the connection closes) and the connection caps (fair_limits.h);
+//     only a complete head takes a worker thread, where steps 2-5 run.
 //  2. Pre-routing checks (pipeline.h) run before any body byte is read,
 //     also for `Expect: 100-continue` (so the client never sends the body
 //     of a refused request). A refused request's connection is closed after
@@ -31,7 +33,8 @@
 // Metrics (registered in the registry given): iom_http_requests_total{route,
 // method,status}, iom_http_request_duration_seconds{route},
 // iom_http_rejections_total{reason}, iom_http_inflight,
-// iom_http_queue_depth, iom_http_connections, iom_http_connections_total.
+// iom_http_queue_depth, iom_http_connections, iom_http_connections_total,
+// iom_process_resident_memory_bytes.
 //
 // Ownership: borrows registry (null: metrics are kept privately), tokens
 // (null: auth off, every request has Scope::kAdmin) and clock; all must

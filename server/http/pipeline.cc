@@ -1,8 +1,10 @@
 #include "server/http/pipeline.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <thread>
 
 #include "server/http/errors.h"
@@ -62,6 +64,16 @@ std::string MethodLabel(const std::string& method) {
   return "other";
 }
 
+// VmRSS from /proc/self/statm (pages), 0 when unreadable.
+long ResidentBytes() {
+  long size = 0, resident = 0;
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (!f) return 0;
+  if (std::fscanf(f, "%ld %ld", &size, &resident) != 2) resident = 0;
+  std::fclose(f);
+  return resident * ::sysconf(_SC_PAGESIZE);
+}
+
 }  // namespace
 
 Pipeline::Pipeline(const ServerOptions& options, metrics::Registry* registry,
@@ -95,7 +107,14 @@ Pipeline::Pipeline(const ServerOptions& options, metrics::Registry* registry,
             registry
                 ->AddGauge("iom_http_queue_depth",
                            "Heavy requests waiting for a work slot")
-                .WithLabels({})) {}
+                .WithLabels({})) {
+  // The server bounds its memory (docs/security.md); this shows whether
+  // it does, without access to the host.
+  registry->AddCallbackGauge("iom_process_resident_memory_bytes",
+                             "Resident set size of the process", [] {
+                               return static_cast<double>(ResidentBytes());
+                             });
+}
 
 HttpResponse Pipeline::Reject(RequestState* state, int http_status,
                               StatusCode code, const std::string& message,

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstddef>
 #include <string>
+#include <vector>
 
 namespace iom::http {
 
@@ -14,13 +15,24 @@ struct ServerOptions {
   std::string host = "127.0.0.1";
   int port = 8080;  // 0 = any free port (Start() returns it)
 
-  // Connections. Each open connection is served by one worker thread for
-  // its lifetime; connections beyond worker_threads wait for a free worker
-  // (idle keep-alive connections give theirs up when someone waits).
-  // Beyond max_connections a canned 503 + Retry-After is written straight
-  // to the socket, with no request read.
+  // Connections. An event loop thread (event_loop.h) accepts connections
+  // and reads request heads without blocking; a connection takes one of
+  // worker_threads only while a complete request is answered, so slow
+  // heads and idle keep-alive connections cost a descriptor, not a thread.
+  // Beyond max_connections, or beyond a per-address cap, a canned 503 +
+  // Retry-After is written straight to the socket, with no request read.
   size_t worker_threads = 32;
-  size_t max_connections = 128;
+  size_t max_connections = 512;
+  // Per remote address (0 = no cap): open connections, and connections
+  // still sending a request head. A robot needs a few; one host cannot
+  // take the slots of the others. Addresses in trusted_proxies are exempt
+  // (they speak for many clients): for them the per-address connection cap
+  // applies to the forwarded client (X-Forwarded-For, else X-Real-IP),
+  // counting its requests in a worker. Headers naming a client are ignored
+  // on connections from any other address.
+  size_t max_connections_per_address = 32;
+  size_t max_pending_heads_per_address = 8;
+  std::vector<std::string> trusted_proxies;
   int listen_backlog = 512;  // the library's own backlog is 5
 
   // Work. At most max_inflight heavy handlers run at once (0 = twice the
@@ -63,6 +75,12 @@ struct ServerOptions {
   // long before close, so the client reads the response instead of a reset.
   std::chrono::milliseconds linger_timeout{2'000};
   size_t max_lingering = 256;
+
+  // After a burst of requests, once none has arrived for 2 s, the event
+  // loop returns the allocator's free memory to the system (malloc_trim):
+  // glibc keeps what each worker thread's arena freed (large request
+  // bodies, decoded images) mapped otherwise, and RSS stays at its peak.
+  bool trim_memory_when_idle = true;
 
   bool access_log = true;  // one spdlog info line per request
 };

@@ -87,6 +87,19 @@ bool ConnIo::WaitForRequest(milliseconds timeout, int stop_fd,
   }
 }
 
+void ConnIo::Preload(const std::string& bytes) {
+  if (bytes.size() > buf_.size()) buf_.resize(bytes.size());
+  std::memcpy(buf_.data(), bytes.data(), bytes.size());
+  buf_pos_ = 0;
+  buf_end_ = bytes.size();
+}
+
+std::string ConnIo::TakeBuffered() {
+  std::string rest(buf_.data() + buf_pos_, buf_end_ - buf_pos_);
+  buf_pos_ = buf_end_ = 0;
+  return rest;
+}
+
 void ConnIo::BeginHead(SteadyTime deadline, size_t max_bytes,
                        size_t max_lines) {
   in_head_ = true;

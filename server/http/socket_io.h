@@ -70,6 +70,13 @@ class ConnIo {
   ssize_t Write(const char* buf, size_t n);
   // True when the next Read() would not block (buffered data).
   bool HasBuffered() const { return buf_pos_ < buf_end_; }
+  // Bytes the event loop read before this ConnIo existed (a whole head and
+  // whatever followed it); read before anything from the socket. Call
+  // before the first Read().
+  void Preload(const std::string& bytes);
+  // The bytes read from the socket and not consumed (a pipelined request),
+  // for the event loop to keep while the connection waits.
+  std::string TakeBuffered();
 
   Failure failure() const { return failure_; }
   // Bytes consumed by Read()/ReadBody() and written, since construction.
