@@ -14,6 +14,7 @@ add_library(iom_proto
   base64.cc
   json_util.cc
   api.cc
+  api_image.cc
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_tasks.cc
 )
 target_link_libraries(iom_proto PUBLIC nlohmann_json::nlohmann_json)

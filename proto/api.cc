@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "proto/base64.h"
 #include "proto/json_util.h"
 
 namespace iom {
@@ -99,40 +98,83 @@ Status ExpectObject(const json& body) {
   return Status::Ok();
 }
 
-}  // namespace
-
-StatusOr<std::string> ParseImageField(const json& value,
-                                      const std::string& field,
-                                      const RequestLimits& limits) {
-  const json* text = &value;
-  if (value.is_object()) {
-    IOM_RETURN_IF_ERROR(CheckFields(value, {"data", "content_type"}, field));
-    auto it = value.find("data");
-    if (it == value.end()) return InvalidArgument(field + ".data: required");
-    text = &*it;
-  }
-  if (!text->is_string()) {
-    return InvalidArgument(field +
-                           ": expected {\"data\": \"<base64>\"} or a "
-                           "base64 string");
-  }
-  const std::string& encoded = text->get_ref<const std::string&>();
-  if (encoded.size() / 4 * 3 > limits.max_image_bytes + 3) {
-    return Status(StatusCode::kPayloadTooLarge,
-                  field + ": image larger than " +
-                      std::to_string(limits.max_image_bytes) + " bytes");
-  }
-  StatusOr<std::string> bytes = Base64Decode(encoded);
-  if (!bytes.ok()) return bytes.status().WithContext(field);
-  if (bytes->empty()) return InvalidArgument(field + ": empty image");
-  return bytes;
+StatusOr<std::optional<QrMode>> ParseQrField(const json& body) {
+  IOM_ASSIGN_OR_RETURN(std::optional<std::string> name,
+                       OptionalString(body, "qr", 16));
+  if (!name) return std::optional<QrMode>();
+  std::optional<QrMode> mode = ParseQrMode(*name);
+  if (!mode) return InvalidArgument("qr: expected never, auto or always");
+  return mode;
 }
+
+// An image with its region, which may also be given at the top level
+// ("region" next to "image"), but not both ways.
+StatusOr<RegionImage> ParseMainImage(const json& body, const char* name,
+                                     const RequestLimits& limits) {
+  RegionImage out;
+  auto top = body.find("region");
+  const bool has_top = top != body.end() && !top->is_null();
+  auto it = body.find(name);
+  if (it == body.end() || it->is_null()) {
+    if (has_top) {
+      return InvalidArgument(std::string("region: no ") + name +
+                             " to apply it to");
+    }
+    return out;
+  }
+  IOM_ASSIGN_OR_RETURN(out, ParseRegionImage(*it, name, limits));
+  if (has_top) {
+    if (out.region) {
+      return InvalidArgument(std::string("region: given both here and in ") +
+                             name + ".region");
+    }
+    IOM_ASSIGN_OR_RETURN(out.region, ParseRegion(*top, "region", limits));
+  }
+  return out;
+}
+
+// `image` and the approach's earlier frames in `images`, at most
+// max_recall_frames in all. Without `image`, images[0] takes its place.
+Status ParseRecallImages(const json& body, const RequestLimits& limits,
+                         RecallRequest& req) {
+  IOM_ASSIGN_OR_RETURN(RegionImage main, ParseMainImage(body, "image", limits));
+  auto it = body.find("images");
+  if (it != body.end() && !it->is_null()) {
+    if (!it->is_array()) return InvalidArgument("images: expected an array");
+    const size_t total = it->size() + (main.bytes.empty() ? 0 : 1);
+    if (total > limits.max_recall_frames) {
+      return Status(StatusCode::kPayloadTooLarge,
+                    "images: a recall carries at most " +
+                        std::to_string(limits.max_recall_frames) +
+                        " frames (image and images together), got " +
+                        std::to_string(total));
+    }
+    for (size_t i = 0; i < it->size(); ++i) {
+      IOM_ASSIGN_OR_RETURN(
+          RegionImage frame,
+          ParseRegionImage((*it)[i], "images[" + std::to_string(i) + "]",
+                           limits));
+      req.images.push_back(std::move(frame));
+    }
+  }
+  if (main.bytes.empty() && !req.images.empty()) {
+    main = std::move(req.images.front());
+    req.images.erase(req.images.begin());
+  }
+  req.image = std::move(main.bytes);
+  req.region = std::move(main.region);
+  return Status::Ok();
+}
+
+}  // namespace
 
 StatusOr<RecallRequest> ParseRecallRequest(const json& body,
                                            const RequestLimits& limits) {
   IOM_RETURN_IF_ERROR(ExpectObject(body));
-  IOM_RETURN_IF_ERROR(
-      CheckFields(body, {"task", "image", "robot_id", "object_key"}, "body"));
+  IOM_RETURN_IF_ERROR(CheckFields(body,
+                                  {"task", "image", "images", "region",
+                                   "robot_id", "object_key", "qr"},
+                                  "body"));
   RecallRequest req;
   IOM_ASSIGN_OR_RETURN(req.task,
                        RequiredString(body, "task", limits.max_string));
@@ -142,14 +184,11 @@ StatusOr<RecallRequest> ParseRecallRequest(const json& body,
   IOM_ASSIGN_OR_RETURN(req.object_key,
                        OptionalString(body, "object_key", limits.max_string));
   if (req.object_key && req.object_key->empty()) req.object_key.reset();
-  auto image = body.find("image");
-  if (image == body.end() || image->is_null()) {
-    if (!req.object_key) {
-      return InvalidArgument("image: required (or give object_key)");
-    }
-    return req;
+  IOM_ASSIGN_OR_RETURN(req.qr, ParseQrField(body));
+  IOM_RETURN_IF_ERROR(ParseRecallImages(body, limits, req));
+  if (req.image.empty() && !req.object_key) {
+    return InvalidArgument("image: required (or give object_key)");
   }
-  IOM_ASSIGN_OR_RETURN(req.image, ParseImageField(*image, "image", limits));
   return req;
 }
 
@@ -159,8 +198,8 @@ StatusOr<EncounterRequest> ParseEncounterRequest(const json& body,
   IOM_RETURN_IF_ERROR(
       CheckFields(body,
                   {"task", "robot_id", "recall_id", "instance_id", "object_key",
-                   "idempotency_key", "first_frame", "frames", "operations",
-                   "actions", "success", "conditioned_on"},
+                   "idempotency_key", "first_frame", "region", "frames",
+                   "operations", "actions", "success", "conditioned_on", "qr"},
                   "body"));
   EncounterRequest req;
   IOM_ASSIGN_OR_RETURN(req.task,
@@ -180,14 +219,17 @@ StatusOr<EncounterRequest> ParseEncounterRequest(const json& body,
     return InvalidArgument("success: required boolean");
   }
   req.success = success->get<bool>();
-  if (auto it = body.find("first_frame"); it != body.end() && !it->is_null()) {
-    IOM_ASSIGN_OR_RETURN(req.first_frame,
-                         ParseImageField(*it, "first_frame", limits));
-  } else if (!req.recall_id && !req.instance_id && !req.object_key) {
+  IOM_ASSIGN_OR_RETURN(req.qr, ParseQrField(body));
+  IOM_ASSIGN_OR_RETURN(RegionImage first,
+                       ParseMainImage(body, "first_frame", limits));
+  if (first.bytes.empty() && !req.recall_id && !req.instance_id &&
+      !req.object_key) {
     return InvalidArgument(
         "first_frame: required unless recall_id, instance_id or object_key "
         "identifies the instance");
   }
+  req.first_frame = std::move(first.bytes);
+  req.first_frame_region = std::move(first.region);
   if (auto it = body.find("frames"); it != body.end() && !it->is_null()) {
     if (!it->is_array()) return InvalidArgument("frames: expected an array");
     if (it->size() > limits.max_frames) {
@@ -196,10 +238,11 @@ StatusOr<EncounterRequest> ParseEncounterRequest(const json& body,
     }
     for (size_t i = 0; i < it->size(); ++i) {
       IOM_ASSIGN_OR_RETURN(
-          std::string frame,
-          ParseImageField((*it)[i], "frames[" + std::to_string(i) + "]",
-                          limits));
-      req.frames.push_back(std::move(frame));
+          RegionImage frame,
+          ParseRegionImage((*it)[i], "frames[" + std::to_string(i) + "]",
+                           limits));
+      req.frames.push_back(std::move(frame.bytes));
+      req.frame_regions.push_back(std::move(frame.region));
     }
   }
   if (auto it = body.find("operations"); it != body.end() && !it->is_null()) {
@@ -243,6 +286,19 @@ json EncounterBodyJson(const EncounterRequest& r) {
   if (r.recall_id) out["recall_id"] = *r.recall_id;
   if (r.instance_id) out["instance_id"] = *r.instance_id;
   if (r.object_key) out["object_key"] = *r.object_key;
+  if (r.qr) out["qr"] = QrModeName(*r.qr);
+  // Regions by stored frame (first_frame, then frames), for the work on
+  // frames done after the answer.
+  std::vector<const std::optional<FrameRegion>*> regions;
+  if (!r.first_frame.empty()) regions.push_back(&r.first_frame_region);
+  for (const auto& region : r.frame_regions) regions.push_back(&region);
+  json stored = json::array();
+  bool any = false;
+  for (const auto* region : regions) {
+    stored.push_back(*region ? RegionJson(**region) : json(nullptr));
+    any = any || region->has_value();
+  }
+  if (any) out["frame_regions"] = stored;
   return out;
 }
 

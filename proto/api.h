@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "proto/status.h"
@@ -19,9 +20,41 @@ struct RequestLimits {
   size_t max_string = 256;           // task, robot_id, object_key, op names
   size_t max_image_bytes = 8 << 20;  // one decoded image
   size_t max_frames = 32;
+  // Frames of one recall (image and images together): the approach's last
+  // few frames; more only slows the answer down.
+  size_t max_recall_frames = 3;
   size_t max_operations = 256;
   size_t max_actions = 20'000;
   size_t max_action_dims = 64;
+};
+
+// Where in a frame the object is, when the robot already knows (a
+// detector's box, a segmentation mask): the key is computed on it. Only its
+// shape is checked here; whether it fits the frame needs the frame's size
+// and is checked by the service that decodes the frame.
+struct FrameRegion {
+  // Pixels of the frame as sent; fractional boxes are widened to whole
+  // pixels.
+  struct Box {
+    int x = 0;
+    int y = 0;
+    int width = 0;
+    int height = 0;
+  };
+  std::optional<Box> box;
+  std::string mask_png;  // a PNG the frame's size, nonzero where the object is
+};
+
+// Whether to look for a QR code in the frames (the deployment's default
+// unless the request says).
+enum class QrMode { kNever, kAuto, kAlways };
+std::optional<QrMode> ParseQrMode(std::string_view name);
+std::string_view QrModeName(QrMode mode);
+
+// One posted image: decoded bytes (JPEG/PNG, checked later) and its region.
+struct RegionImage {
+  std::string bytes;
+  std::optional<FrameRegion> region;
 };
 
 struct RecallRequest {
@@ -29,6 +62,10 @@ struct RecallRequest {
   std::string image;  // decoded bytes (JPEG/PNG, checked later)
   std::string robot_id;
   std::optional<std::string> object_key;
+  std::optional<FrameRegion> region;  // of `image`
+  // More frames of the same approach; the evidence is fused across them.
+  std::vector<RegionImage> images;
+  std::optional<QrMode> qr;
 };
 
 struct EncounterRequest {
@@ -39,7 +76,11 @@ struct EncounterRequest {
   std::optional<std::string> object_key;
   std::optional<std::string> idempotency_key;
   std::string first_frame;  // decoded bytes; may be empty if an id is given
+  std::optional<FrameRegion> first_frame_region;
   std::vector<std::string> frames;
+  // Parallel to `frames` (same size once parsed); nullopt: the whole frame.
+  std::vector<std::optional<FrameRegion>> frame_regions;
+  std::optional<QrMode> qr;
   std::vector<ExecutedOp> operations;
   std::vector<std::vector<double>> actions;
   bool success = false;
@@ -50,6 +91,18 @@ struct EncounterRequest {
 StatusOr<std::string> ParseImageField(const nlohmann::json& value,
                                       const std::string& field,
                                       const RequestLimits& limits);
+// An image field that may carry its region:
+// {"data": "<base64>", "region": {...}} or a plain base64 string.
+StatusOr<RegionImage> ParseRegionImage(const nlohmann::json& value,
+                                       const std::string& field,
+                                       const RequestLimits& limits);
+// {"box": {"x", "y", "width", "height"}} or {"mask": <image>}; errors name
+// the field ("region.box.width").
+StatusOr<FrameRegion> ParseRegion(const nlohmann::json& value,
+                                  const std::string& field,
+                                  const RequestLimits& limits);
+// A region as stored with an encounter (the mask base64-encoded), and back.
+nlohmann::json RegionJson(const FrameRegion& region);
 
 StatusOr<RecallRequest> ParseRecallRequest(const nlohmann::json& body,
                                            const RequestLimits& limits);

@@ -96,7 +96,9 @@ paths:
         first_frame (and object_key). With operations and outcomes the rule
         distiller runs at once (distillation "done"); with only frames or
         actions and a VLM configured a durable job is queued ("pending").
-        A repeated idempotency_key (body field, or the Idempotency-Key
+        Every frame may become a key view of the instance; the frames the
+        answer does not need are keyed after it by a durable job
+        (key_views_pending). A repeated idempotency_key (body field, or the Idempotency-Key
         header when the body has none) answers 200 with the first post's
         result and "replayed": true.
       parameters:
@@ -676,6 +678,63 @@ components:
               description: informational; the bytes decide
         - type: string
           format: byte
+    Region:
+      description: >-
+        Where in the frame the object is, when the robot already knows (a
+        detector's box, a segmentation mask); the key is computed on it.
+        Exactly one of box and mask. Outside the frame, empty, or a mask
+        that is not a PNG of the frame's size: 400 naming the field
+        ("region.box.width").
+      type: object
+      additionalProperties: false
+      properties:
+        box:
+          type: object
+          description: pixels of the frame as sent; fractions widen to whole pixels
+          required: [x, y, width, height]
+          additionalProperties: false
+          properties:
+            x:
+              type: number
+              minimum: 0
+            y:
+              type: number
+              minimum: 0
+            width:
+              type: number
+              exclusiveMinimum: true
+              minimum: 0
+            height:
+              type: number
+              exclusiveMinimum: true
+              minimum: 0
+        mask:
+          description: a PNG of the frame's size, nonzero where the object is
+          allOf:
+            - $ref: "#/components/schemas/Image"
+    RegionImage:
+      description: an Image that may carry the Region of the frame it shows
+      oneOf:
+        - type: object
+          required: [data]
+          additionalProperties: false
+          properties:
+            data:
+              type: string
+              format: byte
+            content_type:
+              type: string
+              description: informational; the bytes decide
+            region:
+              $ref: "#/components/schemas/Region"
+        - type: string
+          format: byte
+    QrMode:
+      type: string
+      description: >-
+        whether to look for a QR code in the frames (auto: only where one is
+        plausible); the deployment's default when absent
+      enum: [never, auto, always]
     ExecutedOp:
       type: object
       required: [op]
@@ -691,13 +750,25 @@ components:
       type: object
       required: [task]
       additionalProperties: false
-      description: image is required unless object_key is given
+      description: >-
+        image (or images) is required unless object_key is given. image,
+        region and images together carry at most --max-recall-frames frames
+        (default 3; more: 413); without image, images[0] takes its place.
       properties:
         task:
           type: string
           maxLength: 256
         image:
-          $ref: "#/components/schemas/Image"
+          $ref: "#/components/schemas/RegionImage"
+        region:
+          $ref: "#/components/schemas/Region"
+        images:
+          type: array
+          description: earlier frames of the same approach; the evidence is fused across all frames
+          items:
+            $ref: "#/components/schemas/RegionImage"
+        qr:
+          $ref: "#/components/schemas/QrMode"
         robot_id:
           type: string
           maxLength: 256
@@ -707,13 +778,25 @@ components:
     RecallForm:
       type: object
       required: [task]
-      description: curl -F task=microwave -F image=@frame.jpg; any other field is a 400
+      description: >-
+        curl -F task=microwave -F image=@frame.jpg [-F images=@earlier.jpg]
+        [-F 'region={"box": {...}}'] [-F qr=never]; any other field is a 400
       properties:
         task:
           type: string
         image:
           type: string
           format: binary
+        images:
+          type: array
+          items:
+            type: string
+            format: binary
+        region:
+          type: string
+          description: the Region of image, as JSON text
+        qr:
+          $ref: "#/components/schemas/QrMode"
         robot_id:
           type: string
         object_key:
@@ -756,6 +839,9 @@ components:
         key_source:
           type: string
           enum: [object_key, qr, appearance, none]
+        frames:
+          type: integer
+          description: the frames the recall carried (0 with object_key alone)
         ambiguous:
           type: boolean
           description: the key is perceptually aliased (repeated contradictions)
@@ -799,12 +885,17 @@ components:
           type: string
           maxLength: 256
         first_frame:
-          $ref: "#/components/schemas/Image"
+          $ref: "#/components/schemas/RegionImage"
+        region:
+          $ref: "#/components/schemas/Region"
         frames:
           type: array
           maxItems: 32
+          description: more frames; each may become a key view of the instance
           items:
-            $ref: "#/components/schemas/Image"
+            $ref: "#/components/schemas/RegionImage"
+        qr:
+          $ref: "#/components/schemas/QrMode"
         operations:
           type: array
           maxItems: 256
@@ -863,6 +954,10 @@ components:
           type: string
         key_view_added:
           type: boolean
+          description: first_frame became a key view before the answer
+        key_views_pending:
+          type: integer
+          description: frames queued to be keyed after the answer (each may become a key view)
         self_correction:
           type: object
           allOf:
@@ -938,6 +1033,18 @@ components:
           type: string
         job:
           $ref: "#/components/schemas/Job"
+        key_view_job:
+          type: object
+          description: present when frames were queued to be keyed after the answer
+          properties:
+            id:
+              type: integer
+              format: int64
+            state:
+              type: string
+              enum: [queued, running, done, failed]
+            attempts:
+              type: integer
         created_at:
           type: string
           format: date-time

@@ -84,8 +84,18 @@ void AddMemoryOptions(CLI::App& app, DaemonConfig& c) {
       ->check(CLI::IsMember({"never", "auto", "always"}))
       ->capture_default_str();
   app.add_option("--add-key-views", c.add_key_views,
-                 "add encounter first frames as key views")
+                 "add encounter frames as key views")
       ->envname("IOM_ADD_KEY_VIEWS")
+      ->capture_default_str();
+  app.add_option("--max-recall-frames", c.max_recall_frames,
+                 "frames of one recall (image and images)")
+      ->envname("IOM_MAX_RECALL_FRAMES")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  app.add_option("--key-view-workers", c.key_view_workers,
+                 "threads keying encounter frames after the answer")
+      ->envname("IOM_KEY_VIEW_WORKERS")
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--ambiguity-threshold", c.ambiguity_threshold,
                  "contradictions before a key is marked ambiguous")
@@ -264,6 +274,8 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "onnx-model = " << c.onnx_model << "\n"
       << "qr = " << c.qr << "\n"
       << "add-key-views = " << c.add_key_views << "\n"
+      << "max-recall-frames = " << c.max_recall_frames << "\n"
+      << "key-view-workers = " << c.key_view_workers << "\n"
       << "ambiguity-threshold = " << c.ambiguity_threshold << "\n"
       << "vlm-distill = " << c.vlm_distill << "\n"
       << "recall-verifier = " << c.recall_verifier << "\n"

@@ -40,6 +40,8 @@ struct DaemonConfig {
   std::string qr = "auto";  // QR codes in frames: never, auto, always
   // Memory.
   bool add_key_views = true;
+  int max_recall_frames = 3;  // frames of one recall (image and images)
+  int key_view_workers = 1;   // threads keying frames after the answer
   int ambiguity_threshold = 2;
   std::string vlm_distill = "fallback";
   std::string recall_verifier = "none";

@@ -29,7 +29,8 @@ struct Daemon::Parts {
   memory::TaskCatalog catalog;
   std::unique_ptr<vlm::VlmClient> vlm;
   std::unique_ptr<memory::MemoryService> memory;
-  std::unique_ptr<jobs::JobRunner> jobs;
+  std::unique_ptr<jobs::JobRunner> jobs;           // VLM distillation
+  std::unique_ptr<jobs::JobRunner> key_view_jobs;  // frames after the answer
   std::unique_ptr<http::TokenStore> tokens;
   std::unique_ptr<http::HttpServer> http;
   int shutdown_drain_ms = 10'000;
@@ -171,6 +172,8 @@ Status Daemon::OpenMemory(const DaemonConfig& config) {
   }
   memory::MemoryConfig mc;
   mc.add_key_views = config.add_key_views;
+  mc.request_limits.max_recall_frames =
+      static_cast<size_t>(config.max_recall_frames);
   mc.ambiguity_threshold = config.ambiguity_threshold;
   IOM_ASSIGN_OR_RETURN(mc.vlm_distill,
                        distill::ParseVlmMode(config.vlm_distill));
@@ -184,16 +187,34 @@ Status Daemon::OpenMemory(const DaemonConfig& config) {
       &SystemClock::Get(), mc, parts_->vlm.get());
   IOM_RETURN_IF_ERROR(parts_->memory->Load());
   spdlog::info("iomd: tasks={}", parts_->catalog.size());
+  return StartJobs(config);
+}
+
+// Two runners on the one durable queue: a slow VLM distillation must not
+// hold up keying the frames of the encounters posted after it.
+Status Daemon::StartJobs(const DaemonConfig& config) {
   parts_->jobs = std::make_unique<jobs::JobRunner>(
       parts_->store.get(), &SystemClock::Get(),
       jobs::JobRunnerOptions{.workers = config.job_workers,
-                             .max_attempts = config.job_max_attempts});
+                             .max_attempts = config.job_max_attempts,
+                             .kinds = {"distill"}});
   if (auto handler = parts_->memory->MakeDistillJobHandler()) {
     parts_->jobs->Register("distill", std::move(handler));
   }
   jobs::JobRunner* runner = parts_->jobs.get();
   parts_->memory->SetJobNotifier([runner] { runner->Notify(); });
-  return parts_->jobs->Start();
+  parts_->key_view_jobs = std::make_unique<jobs::JobRunner>(
+      parts_->store.get(), &SystemClock::Get(),
+      jobs::JobRunnerOptions{.workers = config.key_view_workers,
+                             .max_attempts = config.job_max_attempts,
+                             .backoff_initial_ms = 500,
+                             .kinds = {memory::kKeyViewsJob}});
+  parts_->key_view_jobs->Register(memory::kKeyViewsJob,
+                                  parts_->memory->MakeKeyViewJobHandler());
+  jobs::JobRunner* views = parts_->key_view_jobs.get();
+  parts_->memory->SetKeyViewNotifier([views] { views->Notify(); });
+  IOM_RETURN_IF_ERROR(parts_->jobs->Start());
+  return parts_->key_view_jobs->Start();
 }
 
 Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
@@ -223,6 +244,8 @@ Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
                  {"tasks", parts_->catalog.size()},
                  {"vlm", parts_->vlm ? parts_->vlm->config().model : ""}};
   ctx.max_image_body_bytes = so.max_body_bytes;
+  ctx.request_limits.max_recall_frames =
+      static_cast<size_t>(config.max_recall_frames);
   api::RegisterRoutes(*parts_->http, ctx);
   recog::Recognizer* recognizer = parts_->recognizer.get();
   parts_->registry.AddCallbackGauge(
@@ -243,6 +266,7 @@ void Daemon::Shutdown() {
     parts_->http->Stop(std::chrono::milliseconds(parts_->shutdown_drain_ms));
   }
   if (parts_->jobs) parts_->jobs->Stop();
+  if (parts_->key_view_jobs) parts_->key_view_jobs->Stop();
   if (parts_->store) {
     Status checkpoint = parts_->store->Checkpoint();
     spdlog::info("iomd: stopped checkpoint={}", checkpoint.ToString());

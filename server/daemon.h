@@ -32,6 +32,7 @@ class Daemon {
   Status OpenRecognition(const DaemonConfig& config);
   Status OpenVlm(const DaemonConfig& config);
   Status OpenMemory(const DaemonConfig& config);
+  Status StartJobs(const DaemonConfig& config);
   Status OpenHttp(const DaemonConfig& config, const std::string& host,
                   int port);
 

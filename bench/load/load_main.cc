@@ -9,6 +9,10 @@
 //   iom-load --iomd-arg=--max-inflight=1 --iomd-arg=--max-queued=2
 //            --clients 32                              # saturated (one line)
 //   iom-load --url http://127.0.0.1:8080 --pid $(pidof iomd)
+//
+// After the measured window it waits for the daemon's job queue to drain
+// (the frames keyed after the answer) and reports how long that took, so
+// an ingest rate is quoted with the work it deferred, not without it.
 #include <httplib.h>
 
 #include <CLI/CLI.hpp>
@@ -49,6 +53,8 @@ struct Options {
   int width = 640;
   int height = 480;
   int objects = 24;
+  int views = 4;  // distinct frames per object; encounters cycle through them
+  double drain_timeout_s = 300;
   uint32_t seed = 1;
   std::string json_path;
 };
@@ -125,6 +131,43 @@ json ToJson(const RouteReport& r) {
       {"overloaded_503_without_retry_after", r.overloaded_without_retry_after}};
 }
 
+struct Drain {
+  int64_t queued_at_end = 0;
+  double seconds = 0;
+  bool drained = false;
+};
+
+// iom_jobs_queued from /metrics; -1 when unreadable.
+int64_t QueuedJobs(httplib::Client& c, const httplib::Headers& auth) {
+  auto res = c.Get("/metrics", auth);
+  if (!res || res->status != 200) return -1;
+  const std::string name = "\niom_jobs_queued ";
+  const size_t at = res->body.find(name);
+  if (at == std::string::npos) return -1;
+  return std::atoll(res->body.c_str() + at + name.size());
+}
+
+// Waits for the job queue to empty: the work the daemon deferred past its
+// answers (frames keyed after the 201) is part of the ingest's cost.
+Drain WaitForJobs(const std::string& host, int port,
+                  const httplib::Headers& auth, double timeout_s) {
+  httplib::Client c(host, port);
+  c.set_tcp_nodelay(true);
+  Drain d;
+  const Clock::time_point t0 = Clock::now();
+  d.queued_at_end = QueuedJobs(c, auth);
+  for (int64_t n = d.queued_at_end; n > 0;) {
+    if (std::chrono::duration<double>(Clock::now() - t0).count() > timeout_s) {
+      return d;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    n = QueuedJobs(c, auth);
+  }
+  d.drained = d.queued_at_end >= 0;
+  d.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return d;
+}
+
 void PrintRoute(const char* name, const RouteReport& r) {
   std::printf("%-16s %8zu %8zu %9.1f %8.1f %8.1f %8.1f %8.1f  ", name,
               r.requests, r.ok, r.ok_per_s, r.p50, r.p90, r.p99, r.max);
@@ -139,6 +182,7 @@ int Run(const Options& o) {
   wc.width = o.width;
   wc.height = o.height;
   wc.frames = o.frames;
+  wc.views = o.views;
   std::printf("iom-load: encoding %d objects x %d views (%dx%d JPEG)...\n",
               wc.objects, wc.views, wc.width, wc.height);
   const Workload workload(wc);
@@ -254,6 +298,7 @@ int Run(const Options& o) {
   const double seconds = o.duration_s;
   const RouteReport recall = Summarise(samples, true, seconds);
   const RouteReport encounter = Summarise(samples, false, seconds);
+  const Drain drain = WaitForJobs(host, port, auth, o.drain_timeout_s);
 
   int exit_code = 0;
   if (launched.pid() > 0) exit_code = launched.Stop();
@@ -272,6 +317,15 @@ int Run(const Options& o) {
       "(growth %+.1f MiB); VmHWM %.1f MiB\n",
       at_start.rss_kib / 1024.0, peak / 1024.0, at_end.rss_kib / 1024.0,
       (at_end.rss_kib - at_start.rss_kib) / 1024.0, at_end.hwm_kib / 1024.0);
+  // Acknowledged encounters over the window plus the time their deferred
+  // frames took to be keyed once the clients had stopped.
+  const double sustained =
+      static_cast<double>(encounter.ok) / (seconds + drain.seconds);
+  std::printf(
+      "jobs queued at the end of the window: %lld; drained in %.1f s%s; "
+      "encounters with their frames keyed: %.1f/s\n",
+      static_cast<long long>(drain.queued_at_end), drain.seconds,
+      drain.drained ? "" : " (NOT drained: timeout)", sustained);
   const size_t bad = recall.server_errors + encounter.server_errors;
   std::printf(
       "5xx other than 503/507: %zu; 503 without Retry-After: %zu; iomd exit "
@@ -290,6 +344,11 @@ int Run(const Options& o) {
                    {"iomd_args", o.iomd_args},
                    {"recall", ToJson(recall)},
                    {"encounter", ToJson(encounter)},
+                   {"jobs",
+                    {{"queued_at_end", drain.queued_at_end},
+                     {"drain_s", drain.seconds},
+                     {"drained", drain.drained},
+                     {"encounters_keyed_per_s", sustained}}},
                    {"rss_mib",
                     {{"start", at_start.rss_kib / 1024.0},
                      {"peak", peak / 1024.0},
@@ -335,10 +394,16 @@ int main(int argc, char** argv) {
   app.add_option("--height", o.height, "frame height")->capture_default_str();
   app.add_option("--objects", o.objects, "distinct objects")
       ->capture_default_str();
+  app.add_option("--views", o.views,
+                 "distinct frames per object (encounters cycle through them)")
+      ->capture_default_str();
+  app.add_option("--drain-timeout", o.drain_timeout_s,
+                 "seconds to wait for the job queue after the window")
+      ->capture_default_str();
   app.add_option("--seed", o.seed, "client RNG seed")->capture_default_str();
   app.add_option("--json", o.json_path, "write the report as JSON");
   CLI11_PARSE(app, argc, argv);
-  if (o.frames < 1 || o.clients < 1 || o.duration_s <= 0) {
+  if (o.frames < 1 || o.clients < 1 || o.duration_s <= 0 || o.views < 1) {
     std::fprintf(
         stderr,
         "iom-load: --frames, --clients and --duration must be positive\n");

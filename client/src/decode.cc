@@ -145,6 +145,7 @@ Result<EncounterResult> DecodeEncounterResult(const std::string& body) {
     r.procedure = OptProcedure(j, "procedure");
     r.detail = String(j, "detail");
     r.key_view_added = Bool(j, "key_view_added");
+    r.key_views_pending = OptInt(j, "key_views_pending").value_or(0);
     if (auto sc = j.find("self_correction"); sc != j.end() && sc->is_object()) {
       r.self_correction =
           SelfCorrection{sc->value("previous", Procedure()),

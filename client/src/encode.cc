@@ -18,6 +18,18 @@ const char* OutcomeName(Outcome outcome) {
   return "unknown";
 }
 
+const char* QrModeName(QrMode mode) {
+  switch (mode) {
+    case QrMode::kNever:
+      return "never";
+    case QrMode::kAuto:
+      return "auto";
+    case QrMode::kAlways:
+      return "always";
+  }
+  return "auto";
+}
+
 namespace internal {
 
 using json = nlohmann::json;
@@ -72,17 +84,39 @@ std::string Dump(const json& body) {
   return body.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
-json ImageJson(const std::string& bytes) {
-  return {{"data", Base64Encode(bytes)}};
+json RegionJson(const Region& region) {
+  if (region.box) {
+    return {{"box",
+             {{"x", region.box->x},
+              {"y", region.box->y},
+              {"width", region.box->width},
+              {"height", region.box->height}}}};
+  }
+  return {{"mask", {{"data", Base64Encode(region.mask_png)}}}};
+}
+
+json ImageJson(const std::string& bytes,
+               const std::optional<Region>& region = std::nullopt) {
+  json out = {{"data", Base64Encode(bytes)}};
+  if (region) out["region"] = RegionJson(*region);
+  return out;
 }
 
 }  // namespace
 
 std::string EncodeRecallRequest(const RecallRequest& r) {
   json body = {{"task", r.task}};
-  if (!r.image.empty()) body["image"] = ImageJson(r.image);
+  if (!r.image.empty()) body["image"] = ImageJson(r.image, r.region);
+  if (!r.images.empty()) {
+    json images = json::array();
+    for (const RecallFrame& f : r.images) {
+      images.push_back(ImageJson(f.image, f.region));
+    }
+    body["images"] = std::move(images);
+  }
   if (!r.robot_id.empty()) body["robot_id"] = r.robot_id;
   if (r.object_key) body["object_key"] = *r.object_key;
+  if (r.qr) body["qr"] = QrModeName(*r.qr);
   return Dump(body);
 }
 
@@ -100,12 +134,19 @@ std::string EncodeEncounterRequest(const EncounterRequest& r,
   if (r.recall_id) body["recall_id"] = *r.recall_id;
   if (r.instance_id) body["instance_id"] = *r.instance_id;
   if (r.object_key) body["object_key"] = *r.object_key;
-  if (!r.first_frame.empty()) body["first_frame"] = ImageJson(r.first_frame);
+  if (!r.first_frame.empty()) {
+    body["first_frame"] = ImageJson(r.first_frame, r.first_frame_region);
+  }
   if (!r.frames.empty()) {
     json frames = json::array();
-    for (const std::string& f : r.frames) frames.push_back(ImageJson(f));
+    for (size_t i = 0; i < r.frames.size(); ++i) {
+      frames.push_back(ImageJson(r.frames[i], i < r.frame_regions.size()
+                                                  ? r.frame_regions[i]
+                                                  : std::nullopt));
+    }
     body["frames"] = std::move(frames);
   }
+  if (r.qr) body["qr"] = QrModeName(*r.qr);
   if (!r.actions.empty()) body["actions"] = r.actions;
   if (r.conditioned_on) body["conditioned_on"] = *r.conditioned_on;
   return Dump(body);

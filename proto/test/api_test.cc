@@ -134,6 +134,114 @@ TEST(ApiTest, EncounterBodyLeavesImagesOut) {
   EXPECT_EQ(stored["operations"][0]["outcome"], "failed");
 }
 
+json Box(double x, double y, double w, double h) {
+  return {{"box", {{"x", x}, {"y", y}, {"width", w}, {"height", h}}}};
+}
+
+TEST(ApiTest, RecallCarriesRegionsFramesAndQr) {
+  json body = {{"task", "door"},
+               {"image", {{"data", Base64Encode("a")}}},
+               {"region", Box(1.5, 2, 10, 20.2)},
+               {"images",
+                {Base64Encode("b"),
+                 {{"data", Base64Encode("c")}, {"region", Box(0, 0, 4, 4)}}}},
+               {"qr", "never"}};
+  StatusOr<RecallRequest> req = ParseRecallRequest(body, {});
+  ASSERT_TRUE(req.ok()) << req.status().ToString();
+  ASSERT_TRUE(req->region && req->region->box);
+  // Fractional boxes widen to the whole pixels they touch.
+  EXPECT_EQ(req->region->box->x, 1);
+  EXPECT_EQ(req->region->box->width, 11);
+  EXPECT_EQ(req->region->box->height, 21);
+  ASSERT_EQ(req->images.size(), 2u);
+  EXPECT_EQ(req->images[0].bytes, "b");
+  EXPECT_FALSE(req->images[0].region);
+  EXPECT_TRUE(req->images[1].region);
+  EXPECT_EQ(req->qr, QrMode::kNever);
+}
+
+TEST(ApiTest, RecallImagesAloneAndTheFrameLimit) {
+  json body = {{"task", "door"}, {"images", {Base64Encode("a")}}};
+  StatusOr<RecallRequest> req = ParseRecallRequest(body, {});
+  ASSERT_TRUE(req.ok()) << req.status().ToString();
+  EXPECT_EQ(req->image, "a");
+  EXPECT_TRUE(req->images.empty());
+  body["image"] = Base64Encode("x");
+  body["images"] = {Base64Encode("a"), Base64Encode("b"), Base64Encode("c")};
+  StatusOr<RecallRequest> over = ParseRecallRequest(body, {});
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.status().code(), StatusCode::kPayloadTooLarge);
+  EXPECT_EQ(over.status().message().rfind("images", 0), 0u);
+  RequestLimits more;
+  more.max_recall_frames = 4;
+  EXPECT_TRUE(ParseRecallRequest(body, more).ok());
+}
+
+TEST(ApiTest, BadRegionsNameTheField) {
+  const std::string jpeg = Base64Encode("\xff\xd8 jpeg");
+  struct Case {
+    json region;
+    std::string field;
+  };
+  const std::vector<Case> cases = {
+      {Box(0, 0, 0, 5), "region.box.width"},
+      {Box(0, 0, 5, -1), "region.box.height"},
+      {Box(-1, 0, 5, 5), "region.box.x"},
+      {json{{"box", {{"x", 0}, {"y", 0}, {"width", 3}}}}, "region.box.height"},
+      {json{{"box", {{"x", "0"}, {"y", 0}, {"width", 3}, {"height", 3}}}},
+       "region.box.x"},
+      {json{{"mask", {{"data", jpeg}}}}, "region.mask"},
+      {json{{"mask", "!!"}}, "region.mask"},
+      {json{{"box", nullptr}}, "region"},
+      {json{{"box", Box(0, 0, 1, 1)["box"]}, {"mask", jpeg}}, "region"},
+      {json{{"circle", 3}}, "region.circle"},
+      {json("box"), "region"},
+  };
+  for (const Case& c : cases) {
+    json body = {{"task", "door"}, {"image", jpeg}, {"region", c.region}};
+    StatusOr<RecallRequest> req = ParseRecallRequest(body, {});
+    ASSERT_FALSE(req.ok()) << c.region.dump();
+    EXPECT_EQ(req.status().code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(req.status().message().rfind(c.field, 0), 0u)
+        << "want prefix " << c.field << ", got " << req.status().message();
+  }
+  json encounter = Encounter();
+  encounter["frames"] = {{{"data", jpeg}, {"region", Box(0, 0, 0, 1)}}};
+  StatusOr<EncounterRequest> e = ParseEncounterRequest(encounter, {});
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.status().message().rfind("frames[0].region.box.width", 0), 0u)
+      << e.status().message();
+  encounter = Encounter();
+  encounter["qr"] = "sometimes";
+  EXPECT_EQ(ParseEncounterRequest(encounter, {}).status().message().rfind(
+                "qr", 0),
+            0u);
+}
+
+TEST(ApiTest, EncounterRegionsAreStoredByFrame) {
+  json body = Encounter();
+  body["region"] = Box(1, 2, 3, 4);
+  body["frames"] = {Base64Encode("f1"),
+                    {{"data", Base64Encode("f2")}, {"region", Box(0, 0, 2, 2)}}};
+  body["qr"] = "always";
+  StatusOr<EncounterRequest> req = ParseEncounterRequest(body, {});
+  ASSERT_TRUE(req.ok()) << req.status().ToString();
+  ASSERT_TRUE(req->first_frame_region);
+  ASSERT_EQ(req->frame_regions.size(), 2u);
+  const json stored = EncounterBodyJson(*req);
+  ASSERT_EQ(stored["frame_regions"].size(), 3u);
+  EXPECT_EQ(stored["frame_regions"][0]["box"]["x"], 1);
+  EXPECT_TRUE(stored["frame_regions"][1].is_null());
+  EXPECT_EQ(stored["qr"], "always");
+  StatusOr<FrameRegion> back =
+      ParseRegion(stored["frame_regions"][2], "region", {});
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->box->width, 2);
+  // A region at the top level and in first_frame is one too many.
+  body["first_frame"]["region"] = Box(0, 0, 1, 1);
+  EXPECT_FALSE(ParseEncounterRequest(body, {}).ok());
+}
+
 TEST(ApiTest, ProcedureOverride) {
   EXPECT_EQ(*ParseProcedureOverride({{"procedure", {"open-door"}}}, {}),
             Sequence{"open-door"});

@@ -34,6 +34,12 @@ MetricsBridge::MetricsBridge(metrics::Registry* registry, store::Store* store,
                          events.WithLabels({"instance_created"}));
   counters_.emplace_back(&s.key_views_added,
                          events.WithLabels({"key_view_added"}));
+  counters_.emplace_back(&s.key_views_replaced,
+                         events.WithLabels({"key_view_replaced"}));
+  counters_.emplace_back(&s.key_view_frames_queued,
+                         events.WithLabels({"key_view_frame_queued"}));
+  counters_.emplace_back(&s.key_view_frames_skipped,
+                         events.WithLabels({"key_view_frame_skipped"}));
   counters_.emplace_back(&s.self_corrections,
                          events.WithLabels({"self_correction"}));
   counters_.emplace_back(&s.ambiguous_marked,
@@ -44,7 +50,8 @@ MetricsBridge::MetricsBridge(metrics::Registry* registry, store::Store* store,
       "iom_db_size_bytes", "SQLite database plus WAL size",
       [store] { return static_cast<double>(store->DatabaseSizeBytes()); });
   registry->AddCallbackGauge(
-      "iom_jobs_queued", "Distillation jobs queued", [store] {
+      "iom_jobs_queued",
+      "Jobs queued (VLM distillations, encounter frames to key)", [store] {
         int64_t n = 0;
         (void)store->Read([&](store::ReadTxn& txn) {
           StatusOr<int64_t> c = txn.CountJobs(store::JobState::kQueued);

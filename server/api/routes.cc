@@ -51,15 +51,22 @@ StatusOr<json> JsonBody(const HttpRequest& req) {
   return ParseJsonBounded(req.body, 32);
 }
 
-// multipart/form-data recall for curl users: a file part "image" and the
-// other fields as form fields.
+// multipart/form-data recall for curl users: a file part "image", more
+// frames as repeated file parts "images", a "region" form field holding the
+// region's JSON, and the other fields as form fields.
 StatusOr<json> MultipartRecallBody(const HttpRequest& req) {
   json body = json::object();
   for (const http::MultipartPart& part : req.parts) {
     if (part.name == "image") {
       body["image"] = Base64Encode(part.data);
+    } else if (part.name == "images" || part.name == "images[]") {
+      body["images"].push_back(Base64Encode(part.data));
+    } else if (part.name == "region") {
+      StatusOr<json> region = ParseJsonBounded(part.data, 8);
+      if (!region.ok()) return region.status().WithContext("region");
+      body["region"] = std::move(region).value();
     } else if (part.name == "task" || part.name == "robot_id" ||
-               part.name == "object_key") {
+               part.name == "object_key" || part.name == "qr") {
       body[part.name] = part.data;
     } else {
       return InvalidArgument("form field '" + part.name.substr(0, 64) +
@@ -82,7 +89,7 @@ int QueryLimit(const HttpRequest& req, Status* error) {
 
 void RecallRoutes(http::HttpServer& server, const ApiContext& ctx) {
   memory::MemoryService* memory = ctx.memory;
-  const RequestLimits limits;
+  const RequestLimits limits = ctx.request_limits;
   server.Route(
       "POST", "/v1/recall",
       {.scope = Scope::kWrite,

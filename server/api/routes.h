@@ -26,6 +26,7 @@ struct ApiContext {
   std::function<bool()> ready;
   nlohmann::json version;  // GET /v1/version
   size_t max_image_body_bytes = 64 << 20;
+  RequestLimits request_limits;  // recall and encounter bodies
 };
 
 // Registers every route on `server`; `ctx` pointers must outlive it.

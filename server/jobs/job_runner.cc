@@ -21,7 +21,7 @@ void JobRunner::Register(const std::string& kind,
 Status JobRunner::Start() {
   int64_t requeued = 0;
   IOM_RETURN_IF_ERROR(store_->Write([&](store::WriteTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(requeued, txn.RequeueRunningJobs());
+    IOM_ASSIGN_OR_RETURN(requeued, txn.RequeueRunningJobs(options_.kinds));
     return Status::Ok();
   }));
   if (requeued > 0) {
@@ -52,7 +52,8 @@ void JobRunner::Stop() {
 StatusOr<bool> JobRunner::RunOnce() {
   std::optional<store::JobRecord> job;
   IOM_RETURN_IF_ERROR(store_->Write([&](store::WriteTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(job, txn.ClaimNextJob(clock_->NowMs()));
+    IOM_ASSIGN_OR_RETURN(job,
+                         txn.ClaimNextJob(clock_->NowMs(), options_.kinds));
     return Status::Ok();
   }));
   if (!job) return false;

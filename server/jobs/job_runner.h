@@ -1,6 +1,7 @@
 // JobRunner: works the store's durable job queue (the VLM distillation jobs
 // of encounters posted without usable outcomes).
 //
+// Several runners may share the queue, each working its own kinds.
 // A job is claimed inside a write transaction (state running, attempts+1),
 // run outside any transaction, then finished, rescheduled with exponential
 // backoff, or given up after `max_attempts`. Jobs left running by a crash are
@@ -45,6 +46,10 @@ struct JobRunnerOptions {
   int64_t backoff_initial_ms = 2000;
   int64_t backoff_max_ms = 5 * 60 * 1000;
   int64_t poll_interval_ms = 1000;  // also catches jobs enqueued elsewhere
+  // Only jobs of these kinds are claimed and, at Start, requeued; empty:
+  // every kind. Runners with disjoint kinds share one queue, so a slow kind
+  // (VLM distillation) does not hold up a fast one (key views).
+  std::vector<std::string> kinds;
 };
 
 class JobRunner {

@@ -5,6 +5,8 @@ add_library(iom_memory
   encounter_commit.cc
   instances.cc
   distill_job.cc
+  key_view_job.cc
+  frames.cc
   procedure_decision.cc
   instance_state.cc
   task_catalog.cc

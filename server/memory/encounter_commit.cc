@@ -44,13 +44,58 @@ Status EncounterFlow::WriteProcedure(store::WriteTxn& txn) {
   return Status::Ok();
 }
 
-Status EncounterFlow::Commit() {
-  const bool add_view = first_ && s_.config_.add_key_views &&
-                        (!instance_id_ || s_.recognizer_->IsNovelView(
-                                              *instance_id_, first_->key));
+void EncounterFlow::PlanKeyViews() {
+  if (!s_.config_.add_key_views) return;
+  int64_t index = 0;
+  if (!req_.first_frame.empty()) {
+    if (first_) {
+      // A new instance is keyed on its first frame; a known one takes it
+      // when it adds information. Deciding, writing and indexing one
+      // instance's views run under its lock (held until the flow ends), so
+      // concurrent encounters and jobs do not overshoot its cap.
+      if (instance_id_) view_lock_ = s_.LockKeyViews(*instance_id_);
+      const KeyViewDecision d =
+          instance_id_ ? s_.DecideKeyView(*instance_id_, first_->key)
+                       : KeyViewDecision{KeyViewDecision::kAdd, 0};
+      add_first_view_ = d.action == KeyViewDecision::kAdd;
+    } else {
+      deferred_frames_.push_back(index);
+    }
+    ++index;
+  }
+  for (size_t i = 0; i < req_.frames.size(); ++i) {
+    deferred_frames_.push_back(index++);
+  }
+  if (add_first_view_) {
+    StatusOr<std::string> jpeg =
+        s_.KeyViewJpeg(req_.first_frame, req_.first_frame_region);
+    if (jpeg.ok()) first_view_jpeg_ = std::move(jpeg).value();
+  }
+}
+
+Status EncounterFlow::WriteEncounter(store::WriteTxn& txn) {
   std::vector<std::string> frames;
   if (!req_.first_frame.empty()) frames.push_back(req_.first_frame);
   frames.insert(frames.end(), req_.frames.begin(), req_.frames.end());
+  store::EncounterRecord record;
+  record.idempotency_key = req_.idempotency_key;
+  record.task = req_.task;
+  record.robot_id = req_.robot_id;
+  record.recall_id = req_.recall_id;
+  record.instance_id = instance_id_;
+  json body = EncounterBodyJson(req_);
+  if (!deferred_frames_.empty()) body["key_view_frames"] = deferred_frames_;
+  record.body = body.dump();
+  record.distillation = distillation_;
+  if (distillation_ == store::DistillationState::kDone) {
+    record.procedure = plan_.rule.procedure;
+  }
+  record.detail = plan_.reason;
+  IOM_ASSIGN_OR_RETURN(encounter_id_, txn.InsertEncounter(record, frames));
+  return Status::Ok();
+}
+
+Status EncounterFlow::Commit() {
   const std::optional<int64_t> resolved = instance_id_;
   return s_.store_->Write([&](store::WriteTxn& txn) -> Status {
     instance_id_ = resolved;  // the callback may run again after a rollback
@@ -58,29 +103,22 @@ Status EncounterFlow::Commit() {
     decision_.reset();
     key_view_id_.reset();
     IOM_RETURN_IF_ERROR(WriteInstanceAndKeys(txn));
-    store::EncounterRecord record;
-    record.idempotency_key = req_.idempotency_key;
-    record.task = req_.task;
-    record.robot_id = req_.robot_id;
-    record.recall_id = req_.recall_id;
-    record.instance_id = instance_id_;
-    record.body = EncounterBodyJson(req_).dump();
-    record.distillation = distillation_;
-    if (distillation_ == store::DistillationState::kDone) {
-      record.procedure = plan_.rule.procedure;
-    }
-    record.detail = plan_.reason;
-    IOM_ASSIGN_OR_RETURN(encounter_id_, txn.InsertEncounter(record, frames));
-    if (add_view) {
+    IOM_RETURN_IF_ERROR(WriteEncounter(txn));
+    if (add_first_view_) {
       IOM_ASSIGN_OR_RETURN(
           key_view_id_,
           txn.AddKeyView(*instance_id_, recog::EncodeKeyView(first_->key),
-                         first_->key_view_jpeg, encounter_id_));
+                         first_view_jpeg_, encounter_id_, /*frame_index=*/0));
     }
     IOM_RETURN_IF_ERROR(WriteProcedure(txn));
     if (distillation_ == store::DistillationState::kPending) {
       IOM_RETURN_IF_ERROR(
           txn.EnqueueJob("distill", encounter_id_, s_.clock_->NowMs())
+              .status());
+    }
+    if (!deferred_frames_.empty()) {
+      IOM_RETURN_IF_ERROR(
+          txn.EnqueueJob(kKeyViewsJob, encounter_id_, s_.clock_->NowMs())
               .status());
     }
     return Status::Ok();
@@ -100,6 +138,10 @@ void EncounterFlow::AfterCommit() {
       spdlog::error("memory: instance={} key_view={} index_add_failed=\"{}\"",
                     *instance_id_, *key_view_id_, added.ToString());
     }
+  }
+  if (!deferred_frames_.empty()) {
+    stats.key_view_frames_queued += static_cast<int64_t>(deferred_frames_.size());
+    if (s_.key_view_notifier_) s_.key_view_notifier_();
   }
   switch (distillation_) {
     case store::DistillationState::kDone:
@@ -133,6 +175,7 @@ json EncounterFlow::Reply() const {
                                 : json(nullptr)},
               {"detail", plan_.reason},
               {"key_view_added", key_view_id_.has_value()},
+              {"key_views_pending", deferred_frames_.size()},
               {"self_correction", nullptr},
               {"ambiguous", decision_ && decision_->flags.ambiguous}};
   if (decision_ && decision_->previous) {

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "server/memory/frames.h"
 #include "server/memory/instance_state.h"
 #include "server/memory/views.h"
 
@@ -13,9 +14,9 @@ StatusOr<MemoryService::EncounterReply> EncounterFlow::Run() {
   IOM_RETURN_IF_ERROR(Validate());
   IOM_ASSIGN_OR_RETURN(auto replay, Replay());
   if (replay) return *replay;
-  IOM_RETURN_IF_ERROR(PrepareFirstFrame());
   IOM_RETURN_IF_ERROR(ResolveInstance());
   Distil();
+  PlanKeyViews();
   Status committed = Commit();
   if (committed.code() == StatusCode::kConflict && req_.idempotency_key) {
     // Lost a race with the same post: answer what the winner stored.
@@ -36,13 +37,15 @@ Status EncounterFlow::Validate() {
     IOM_RETURN_IF_ERROR(
         task_->ValidateSequence(*req_.conditioned_on, "conditioned_on"));
   }
-  // Every image is checked (magic bytes, header dimensions) before anything
-  // is stored: a bad frame rejects the whole encounter.
+  // Every image is checked (magic bytes, header dimensions, the region
+  // against the frame) before anything is stored: a bad frame rejects the
+  // whole encounter.
   const recog::ImageLimits& limits = s_.recognizer_->config().limits;
+  if (!req_.first_frame.empty()) {
+    IOM_RETURN_IF_ERROR(InspectFrame(FirstFrameRef(), limits).status());
+  }
   for (size_t i = 0; i < req_.frames.size(); ++i) {
-    Status gate = recog::InspectImage(req_.frames[i], limits).status();
-    if (!gate.ok())
-      return gate.WithContext("frames[" + std::to_string(i) + "]");
+    IOM_RETURN_IF_ERROR(InspectFrame(FrameRefAt(i), limits).status());
   }
   return Status::Ok();
 }
@@ -75,12 +78,22 @@ StatusOr<std::optional<MemoryService::EncounterReply>> EncounterFlow::Replay() {
       MemoryService::EncounterReply{body, false});
 }
 
+FrameRef EncounterFlow::FirstFrameRef() const {
+  return {req_.first_frame, &req_.first_frame_region, "first_frame", "region"};
+}
+
+FrameRef EncounterFlow::FrameRefAt(size_t i) const {
+  static const std::optional<FrameRegion> kNone;
+  const std::string at = "frames[" + std::to_string(i) + "]";
+  return {req_.frames[i],
+          i < req_.frame_regions.size() ? &req_.frame_regions[i] : &kNone, at,
+          at + ".region"};
+}
+
 Status EncounterFlow::PrepareFirstFrame() {
   if (req_.first_frame.empty()) return Status::Ok();
-  StatusOr<recog::PreparedImage> prepared =
-      s_.recognizer_->Prepare(req_.first_frame);
-  if (!prepared.ok()) return prepared.status().WithContext("first_frame");
-  first_ = std::move(prepared).value();
+  IOM_ASSIGN_OR_RETURN(first_, PrepareFrame(*s_.recognizer_, FirstFrameRef(),
+                                            req_.qr, /*key_view_jpeg=*/false));
   return Status::Ok();
 }
 
@@ -100,8 +113,8 @@ Status EncounterFlow::ResolveByExplicitKeys() {
   });
 }
 
-Status EncounterFlow::ResolveInstance() {
-  IOM_RETURN_IF_ERROR(s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+Status EncounterFlow::ResolveByIds() {
+  return s_.store_->Read([&](store::ReadTxn& txn) -> Status {
     if (req_.instance_id) {
       StatusOr<store::InstanceRecord> inst = txn.GetInstance(*req_.instance_id);
       if (!inst.ok()) {
@@ -133,8 +146,20 @@ Status EncounterFlow::ResolveInstance() {
       }
     }
     return Status::Ok();
-  }));
+  });
+}
+
+// The instance named by an id, an explicit key, a QR code or the first
+// frame's appearance, in that order. The first frame is keyed only when the
+// ids did not name the instance: otherwise the answer does not need it and
+// the key_views job keys it after the answer.
+Status EncounterFlow::ResolveInstance() {
+  IOM_RETURN_IF_ERROR(ResolveByIds());
   if (!instance_id_) IOM_RETURN_IF_ERROR(ResolveByExplicitKeys());
+  if (!instance_id_) IOM_RETURN_IF_ERROR(PrepareFirstFrame());
+  if (!instance_id_ && first_ && first_->qr_payload) {
+    IOM_RETURN_IF_ERROR(ResolveByExplicitKeys());
+  }
   if (!instance_id_ && first_ && !first_->qr_payload && !req_.object_key) {
     const recog::Recognition r = s_.recognizer_->Recognize(first_->key);
     if (r.hit) {
@@ -142,6 +167,10 @@ Status EncounterFlow::ResolveInstance() {
       resolved_by_ = "appearance";
     }
   }
+  return LoadCurrentProcedure();
+}
+
+Status EncounterFlow::LoadCurrentProcedure() {
   if (!instance_id_) return Status::Ok();
   return s_.store_->Read([&](store::ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(current_, txn.GetProcedure(*instance_id_, req_.task));

@@ -80,8 +80,15 @@ StatusOr<json> MemoryService::GetEncounter(int64_t id) {
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(store::EncounterRecord record, txn.GetEncounter(id));
     IOM_ASSIGN_OR_RETURN(std::optional<store::JobRecord> job,
-                         txn.FindJobForEncounter(id));
+                         txn.FindJobForEncounter(id, "distill"));
+    IOM_ASSIGN_OR_RETURN(std::optional<store::JobRecord> views,
+                         txn.FindJobForEncounter(id, kKeyViewsJob));
     out = EncounterJson(record, job);
+    if (views) {
+      out["key_view_job"] = {{"id", views->id},
+                             {"state", store::ToString(views->state)},
+                             {"attempts", views->attempts}};
+    }
     return Status::Ok();
   }));
   return out;

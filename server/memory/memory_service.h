@@ -11,8 +11,11 @@
 #ifndef IOM_SERVER_MEMORY_MEMORY_SERVICE_H_
 #define IOM_SERVER_MEMORY_MEMORY_SERVICE_H_
 
+#include <array>
 #include <atomic>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -37,8 +40,10 @@ StatusOr<RecallVerifier> ParseRecallVerifier(std::string_view name);
 
 struct MemoryConfig {
   RequestLimits request_limits;
-  // Add an encounter's first frame as another key view of its instance when
-  // it carries new information (recognition improves with use).
+  // Add an encounter's frames as more key views of its instance when they
+  // carry new information (recognition improves with use). The first frame
+  // is keyed before the answer when the answer needs it; the others by a
+  // "key_views" job after it.
   bool add_key_views = true;
   // Contradictions of one stored procedure before its key is reported
   // ambiguous (perceptual aliasing) instead of being flipped again.
@@ -62,6 +67,9 @@ struct MemoryStats {
   std::atomic<int64_t> encounters_replayed{0};
   std::atomic<int64_t> instances_created{0};
   std::atomic<int64_t> key_views_added{0};
+  std::atomic<int64_t> key_views_replaced{0};
+  std::atomic<int64_t> key_view_frames_queued{0};
+  std::atomic<int64_t> key_view_frames_skipped{0};
   std::atomic<int64_t> distill_done{0};
   std::atomic<int64_t> distill_pending{0};
   std::atomic<int64_t> distill_skipped{0};
@@ -69,6 +77,16 @@ struct MemoryStats {
   std::atomic<int64_t> self_corrections{0};
   std::atomic<int64_t> ambiguous_marked{0};
   std::atomic<int64_t> vlm_rule_disagreements{0};
+};
+
+// The durable job that keys an encounter's frames after the answer.
+inline constexpr char kKeyViewsJob[] = "key_views";
+
+// What to do with a candidate key view of an instance.
+struct KeyViewDecision {
+  enum Action { kAdd, kReplace, kSkip };
+  Action action = kSkip;
+  int64_t replace_view_id = 0;  // for kReplace
 };
 
 class MemoryService {
@@ -115,6 +133,12 @@ class MemoryService {
   void SetJobNotifier(std::function<void()> notify) {
     job_notifier_ = std::move(notify);
   }
+  // The handler for "key_views" jobs: an encounter's frames keyed after the
+  // answer.
+  std::unique_ptr<jobs::JobHandler> MakeKeyViewJobHandler();
+  void SetKeyViewNotifier(std::function<void()> notify) {
+    key_view_notifier_ = std::move(notify);
+  }
 
   const MemoryStats& stats() const { return stats_; }
   bool vlm_available() const { return vlm_ != nullptr; }
@@ -122,11 +146,27 @@ class MemoryService {
  private:
   friend class EncounterFlow;
   friend class DistillJobHandler;
+  friend class KeyViewJobHandler;
   struct RecallKey;
+
+  // Whether `key` should become a view of the instance, and in place of
+  // which. Call under LockKeyViews(instance_id).
+  KeyViewDecision DecideKeyView(int64_t instance_id,
+                                const recog::KeyView& key) const;
+  // Serialises decide-write-index of one instance's key views.
+  std::unique_lock<std::mutex> LockKeyViews(int64_t instance_id);
+  // The stored image of a key view: the frame (with a region, the region's
+  // bounding box), longest side at most key_view_jpeg_max_side.
+  StatusOr<std::string> KeyViewJpeg(
+      std::string_view frame, const std::optional<FrameRegion>& region) const;
 
   StatusOr<std::shared_ptr<const Task>> FindTask(const std::string& name) const;
   StatusOr<RecallKey> IdentifyForRecall(const RecallRequest& request,
                                         const Task& task);
+  StatusOr<std::vector<recog::KeyView>> PrepareRecallFrames(
+      const RecallRequest& request, std::optional<std::string>* qr_payload);
+  recog::Recognition RecognizeFrames(
+      const std::vector<recog::KeyView>& keys) const;
   void VerifyWithVlm(const RecallRequest& request, const Task& task,
                      RecallKey& key);
 
@@ -138,6 +178,8 @@ class MemoryService {
   vlm::VlmClient* vlm_;
   std::unique_ptr<distill::VlmDistiller> vlm_distiller_;
   std::function<void()> job_notifier_;
+  std::function<void()> key_view_notifier_;
+  std::array<std::mutex, 64> key_view_locks_;  // striped by instance id
   MemoryStats stats_;
 };
 

@@ -2,6 +2,7 @@
 // task's uncovering probe (the paper's Eq. for ℳ(φ(x))).
 #include <spdlog/spdlog.h>
 
+#include "server/memory/frames.h"
 #include "server/memory/instance_state.h"
 #include "server/memory/memory_service.h"
 #include "server/memory/views.h"
@@ -36,7 +37,54 @@ recog::Recognition ExplicitMiss(const std::string& what) {
   return r;
 }
 
+// The recall's frames: `image`, then the approach's earlier `images`.
+std::vector<FrameRef> RecallFrames(const RecallRequest& r) {
+  std::vector<FrameRef> out;
+  out.push_back({r.image, &r.region, "image", "region"});
+  for (size_t i = 0; i < r.images.size(); ++i) {
+    const std::string at = "images[" + std::to_string(i) + "]";
+    out.push_back({r.images[i].bytes, &r.images[i].region, at, at + ".region"});
+  }
+  return out;
+}
+
 }  // namespace
+
+// Every frame is gated and its region checked before any is decoded: a bad
+// last frame costs nothing. The QR code of any frame is an explicit key.
+StatusOr<std::vector<recog::KeyView>> MemoryService::PrepareRecallFrames(
+    const RecallRequest& request, std::optional<std::string>* qr_payload) {
+  const std::vector<FrameRef> frames = RecallFrames(request);
+  const recog::ImageLimits& limits = recognizer_->config().limits;
+  for (const FrameRef& frame : frames) {
+    IOM_RETURN_IF_ERROR(InspectFrame(frame, limits).status());
+  }
+  std::vector<recog::KeyView> keys;
+  for (const FrameRef& frame : frames) {
+    IOM_ASSIGN_OR_RETURN(
+        recog::PreparedImage prepared,
+        PrepareFrame(*recognizer_, frame, request.qr, /*key_view_jpeg=*/false));
+    if (prepared.qr_payload && !*qr_payload) *qr_payload = prepared.qr_payload;
+    keys.push_back(std::move(prepared.key));
+  }
+  return keys;
+}
+
+// The evidence of all frames of the approach, fused.
+recog::Recognition MemoryService::RecognizeFrames(
+    const std::vector<recog::KeyView>& keys) const {
+  // TODO(issue 11): Recognizer::Recognize(std::span<const KeyView>) fuses
+  // the evidence; until then the most confident frame decides.
+  recog::Recognition best = recognizer_->Recognize(keys.front());
+  for (size_t i = 1; i < keys.size(); ++i) {
+    recog::Recognition r = recognizer_->Recognize(keys[i]);
+    if (std::make_pair(r.hit, r.confidence) >
+        std::make_pair(best.hit, best.confidence)) {
+      best = std::move(r);
+    }
+  }
+  return best;
+}
 
 StatusOr<MemoryService::RecallKey> MemoryService::IdentifyForRecall(
     const RecallRequest& request, const Task& task) {
@@ -57,15 +105,15 @@ StatusOr<MemoryService::RecallKey> MemoryService::IdentifyForRecall(
     IOM_RETURN_IF_ERROR(lookup("object_key", *request.object_key));
     return key;
   }
-  IOM_ASSIGN_OR_RETURN(
-      recog::PreparedImage prepared,
-      recognizer_->Prepare(request.image, {.key_view_jpeg = false}));
-  if (prepared.qr_payload) {
-    IOM_RETURN_IF_ERROR(lookup("qr", *prepared.qr_payload));
+  std::optional<std::string> qr;
+  IOM_ASSIGN_OR_RETURN(std::vector<recog::KeyView> keys,
+                       PrepareRecallFrames(request, &qr));
+  if (qr) {
+    IOM_RETURN_IF_ERROR(lookup("qr", *qr));
     return key;
   }
   key.source = "appearance";
-  key.recognition = recognizer_->Recognize(prepared.key);
+  key.recognition = RecognizeFrames(keys);
   if (config_.recall_verifier == RecallVerifier::kVlm && vlm_ &&
       !key.recognition.candidates.empty()) {
     VerifyWithVlm(request, task, key);
@@ -173,6 +221,7 @@ StatusOr<json> MemoryService::Recall(const RecallRequest& request) {
       {"confidence", r.confidence},
       {"candidates", CandidatesJson(record.candidates)},
       {"key_source", key.source},
+      {"frames", request.image.empty() ? 0 : 1 + request.images.size()},
       {"ambiguous", ambiguous},
       {"reason", r.reason}};
   if (!key.verifier.is_null()) out["verifier"] = key.verifier;

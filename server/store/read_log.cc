@@ -15,7 +15,7 @@ using sqlite::Statement;
   "distillation, procedure, detail, frame_count, created_at, updated_at"
 #define IOM_JOB_COLUMNS                                                \
   "id, kind, encounter_id, state, attempts, next_run_at, last_error, " \
-  "created_at, updated_at"
+  "created_at, updated_at, progress"
 
 StatusOr<EncounterRecord> EncounterFromRow(const Statement& st) {
   EncounterRecord r;
@@ -50,6 +50,7 @@ StatusOr<JobRecord> JobFromRow(const Statement& st) {
   r.last_error = st.Text(6);
   r.created_at = st.Int(7);
   r.updated_at = st.Int(8);
+  r.progress = st.Int(9);
   return r;
 }
 
@@ -162,13 +163,19 @@ StatusOr<JobRecord> ReadTxn::GetJob(int64_t id) {
 }
 
 StatusOr<std::optional<JobRecord>> ReadTxn::FindJobForEncounter(
-    int64_t encounter_id) {
+    int64_t encounter_id, std::optional<std::string_view> kind) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("SELECT " IOM_JOB_COLUMNS
                                    " FROM jobs WHERE encounter_id = ?1 "
+                                   "AND (?2 IS NULL OR kind = ?2) "
                                    "ORDER BY id DESC LIMIT 1",
                                    "find job for encounter"));
   st.BindInt(1, encounter_id);
+  if (kind) {
+    st.BindText(2, *kind);
+  } else {
+    st.BindNull(2);
+  }
   return OptionalRow(st, JobFromRow);
 }
 

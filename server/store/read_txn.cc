@@ -173,12 +173,13 @@ StatusOr<std::vector<KeyViewRecord>> ReadTxn::ListKeyViews(
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT id, instance_id, descriptor, encounter_id, "
-                  "created_at FROM instance_keys WHERE instance_id = ?1 "
-                  "ORDER BY id",
+                  "created_at, frame_index FROM instance_keys "
+                  "WHERE instance_id = ?1 ORDER BY id",
                   "list key views"));
   st.BindInt(1, instance_id);
   return CollectRows(st, [](const Statement& s) -> StatusOr<KeyViewRecord> {
-    return KeyViewRecord{s.Int(0), s.Int(1), s.Blob(2), s.OptInt(3), s.Int(4)};
+    return KeyViewRecord{s.Int(0), s.Int(1),    s.Blob(2),
+                         s.OptInt(3), s.Int(4), s.OptInt(5)};
   });
 }
 

@@ -76,6 +76,9 @@ struct KeyViewRecord {
   std::string descriptor;
   std::optional<int64_t> encounter_id;  // the encounter it was taken from
   int64_t created_at = 0;
+  // Which of the encounter's stored frames (0: its first) the view was
+  // computed from; absent when unknown.
+  std::optional<int64_t> frame_index;
 };
 
 // A client object_key or a QR/fiducial payload naming an instance.
@@ -178,6 +181,9 @@ struct JobRecord {
   std::string last_error;
   int64_t created_at = 0;
   int64_t updated_at = 0;
+  // How far the job has come (its handler's meaning: for "key_views", the
+  // next frame to look at), kept across a crash.
+  int64_t progress = 0;
 };
 
 }  // namespace iom::store

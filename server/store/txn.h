@@ -87,8 +87,10 @@ class ReadTxn {
   // Recalls and jobs.
   StatusOr<RecallRecord> GetRecall(int64_t id);
   StatusOr<JobRecord> GetJob(int64_t id);
-  // The most recently enqueued job for the encounter.
-  StatusOr<std::optional<JobRecord>> FindJobForEncounter(int64_t encounter_id);
+  // The most recently enqueued job for the encounter (of `kind`, if given).
+  StatusOr<std::optional<JobRecord>> FindJobForEncounter(
+      int64_t encounter_id,
+      std::optional<std::string_view> kind = std::nullopt);
   StatusOr<int64_t> CountJobs(JobState state);
 
  protected:
@@ -112,9 +114,17 @@ class WriteTxn : public ReadTxn {
   Status DeleteInstance(int64_t id);
 
   // Keys. An empty `view_jpeg` stores the view without an image.
-  StatusOr<int64_t> AddKeyView(int64_t instance_id, std::string_view descriptor,
-                               std::string_view view_jpeg,
-                               std::optional<int64_t> encounter_id);
+  StatusOr<int64_t> AddKeyView(
+      int64_t instance_id, std::string_view descriptor,
+      std::string_view view_jpeg, std::optional<int64_t> encounter_id,
+      std::optional<int64_t> frame_index = std::nullopt);
+  // Replaces view `id` (descriptor, image, origin) keeping its id and its
+  // instance: the recognizer's index replaces a view by id too. kNotFound if
+  // there is no such view.
+  Status ReplaceKeyView(int64_t id, std::string_view descriptor,
+                        std::string_view view_jpeg,
+                        std::optional<int64_t> encounter_id,
+                        std::optional<int64_t> frame_index);
   Status DeleteKeyView(int64_t id);
   // OK if the key already names this instance; kConflict if another.
   Status AddExplicitKey(std::string_view kind, std::string_view value,
@@ -145,21 +155,29 @@ class WriteTxn : public ReadTxn {
   // Jobs.
   StatusOr<int64_t> EnqueueJob(std::string_view kind, int64_t encounter_id,
                                int64_t run_at);
-  // The queued job that has been due longest (next_run_at <= now), marked
-  // running with one more attempt; empty if none is due.
-  StatusOr<std::optional<JobRecord>> ClaimNextJob(int64_t now);
+  // The queued job that has been due longest (next_run_at <= now), of one
+  // of `kinds` (any kind when empty), marked running with one more attempt;
+  // empty if none is due.
+  StatusOr<std::optional<JobRecord>> ClaimNextJob(
+      int64_t now, const std::vector<std::string>& kinds = {});
   // `state` must be kDone or kFailed.
   Status FinishJob(int64_t id, JobState state, std::string_view error);
   // Back to queued, due at `next_run_at`.
   Status RescheduleJob(int64_t id, int64_t next_run_at, std::string_view error);
-  // Puts jobs left running by a crash back in the queue; returns how many.
-  StatusOr<int64_t> RequeueRunningJobs();
+  // Records how far a running job has come (JobRecord::progress).
+  Status SetJobProgress(int64_t id, int64_t progress);
+  // Puts jobs left running by a crash back in the queue (of `kinds`, or all
+  // when empty); returns how many.
+  StatusOr<int64_t> RequeueRunningJobs(
+      const std::vector<std::string>& kinds = {});
 
  private:
   friend class Store;
   using ReadTxn::ReadTxn;
   // Bumps updated_at; kNotFound if the instance does not exist.
   Status TouchInstance(int64_t id);
+  // Stores the image of key view `id` (nothing when empty); returns `id`.
+  StatusOr<int64_t> PutKeyViewImage(int64_t id, std::string_view view_jpeg);
   Status ExpectOneChange(std::string_view what, int64_t id);
 };
 

@@ -1,4 +1,5 @@
 // WriteTxn: encounters, recalls and jobs.
+#include <nlohmann/json.hpp>
 #include <utility>
 
 #include "server/store/codec.h"
@@ -34,6 +35,17 @@ Status InsertFrames(sqlite::Db& db, int64_t encounter_id,
     IOM_RETURN_IF_ERROR(st.Run());
   }
   return Status::Ok();
+}
+
+// Binds `kinds` as a JSON array for "kind IN (SELECT value FROM
+// json_each(?))", or NULL (any kind) when empty: one statement text, so the
+// statement cache holds it once whatever the kinds.
+void BindKinds(Statement& st, int index, const std::vector<std::string>& kinds) {
+  if (kinds.empty()) {
+    st.BindNull(index);
+    return;
+  }
+  st.BindText(index, nlohmann::json(kinds).dump());
 }
 
 }  // namespace
@@ -156,15 +168,19 @@ StatusOr<int64_t> WriteTxn::EnqueueJob(std::string_view kind,
   return db_.LastInsertRowId();
 }
 
-StatusOr<std::optional<JobRecord>> WriteTxn::ClaimNextJob(int64_t now) {
+StatusOr<std::optional<JobRecord>> WriteTxn::ClaimNextJob(
+    int64_t now, const std::vector<std::string>& kinds) {
   int64_t id = 0;
   {
     IOM_ASSIGN_OR_RETURN(
         Statement st,
         db_.Prepare("SELECT id FROM jobs WHERE state = 'queued' AND "
-                    "next_run_at <= ?1 ORDER BY next_run_at, id LIMIT 1",
+                    "next_run_at <= ?1 AND (?2 IS NULL OR kind IN "
+                    "(SELECT value FROM json_each(?2))) "
+                    "ORDER BY next_run_at, id LIMIT 1",
                     "find next job"));
     st.BindInt(1, now);
+    BindKinds(st, 2, kinds);
     IOM_ASSIGN_OR_RETURN(bool row, st.Step());
     if (!row) return std::optional<JobRecord>();
     id = st.Int(0);
@@ -213,13 +229,28 @@ Status WriteTxn::RescheduleJob(int64_t id, int64_t next_run_at,
   return ExpectOneChange("job", id);
 }
 
-StatusOr<int64_t> WriteTxn::RequeueRunningJobs() {
+Status WriteTxn::SetJobProgress(int64_t id, int64_t progress) {
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("UPDATE jobs SET progress = ?2, updated_at = ?3 WHERE id = ?1",
+                  "set job progress"));
+  st.BindInt(1, id);
+  st.BindInt(2, progress);
+  st.BindInt(3, clock_.NowMs());
+  IOM_RETURN_IF_ERROR(st.Run());
+  return ExpectOneChange("job", id);
+}
+
+StatusOr<int64_t> WriteTxn::RequeueRunningJobs(
+    const std::vector<std::string>& kinds) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("UPDATE jobs SET state = 'queued', updated_at = ?1 "
-                  "WHERE state = 'running'",
+                  "WHERE state = 'running' AND (?2 IS NULL OR kind IN "
+                  "(SELECT value FROM json_each(?2)))",
                   "requeue running jobs"));
   st.BindInt(1, clock_.NowMs());
+  BindKinds(st, 2, kinds);
   IOM_RETURN_IF_ERROR(st.Run());
   return db_.Changes();
 }

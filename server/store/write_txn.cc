@@ -65,22 +65,61 @@ Status WriteTxn::DeleteInstance(int64_t id) {
 StatusOr<int64_t> WriteTxn::AddKeyView(int64_t instance_id,
                                        std::string_view descriptor,
                                        std::string_view view_jpeg,
-                                       std::optional<int64_t> encounter_id) {
+                                       std::optional<int64_t> encounter_id,
+                                       std::optional<int64_t> frame_index) {
   IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
   int64_t id = 0;
   {
     IOM_ASSIGN_OR_RETURN(
         Statement st,
         db_.Prepare("INSERT INTO instance_keys (instance_id, descriptor, "
-                    "encounter_id, created_at) VALUES (?1, ?2, ?3, ?4)",
+                    "encounter_id, created_at, frame_index) "
+                    "VALUES (?1, ?2, ?3, ?4, ?5)",
                     "add key view"));
     st.BindInt(1, instance_id);
     st.BindBlob(2, descriptor);
     st.BindOptInt(3, encounter_id);
     st.BindInt(4, clock_.NowMs());
+    st.BindOptInt(5, frame_index);
     IOM_RETURN_IF_ERROR(st.Run());
     id = db_.LastInsertRowId();
   }
+  return PutKeyViewImage(id, view_jpeg);
+}
+
+Status WriteTxn::ReplaceKeyView(int64_t id, std::string_view descriptor,
+                                std::string_view view_jpeg,
+                                std::optional<int64_t> encounter_id,
+                                std::optional<int64_t> frame_index) {
+  {
+    IOM_ASSIGN_OR_RETURN(
+        Statement st,
+        db_.Prepare("UPDATE instance_keys SET descriptor = ?2, "
+                    "encounter_id = ?3, frame_index = ?4, created_at = ?5 "
+                    "WHERE id = ?1 RETURNING instance_id",
+                    "replace key view"));
+    st.BindInt(1, id);
+    st.BindBlob(2, descriptor);
+    st.BindOptInt(3, encounter_id);
+    st.BindOptInt(4, frame_index);
+    st.BindInt(5, clock_.NowMs());
+    IOM_ASSIGN_OR_RETURN(bool row, st.Step());
+    if (!row) return NotFound("key view " + std::to_string(id) + " not found");
+    const int64_t instance_id = st.Int(0);
+    IOM_RETURN_IF_ERROR(st.Run());  // finish the statement
+    IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
+  }
+  IOM_ASSIGN_OR_RETURN(Statement st,
+                       db_.Prepare("DELETE FROM instance_key_images "
+                                   "WHERE key_id = ?1",
+                                   "replace key view image"));
+  st.BindInt(1, id);
+  IOM_RETURN_IF_ERROR(st.Run());
+  return PutKeyViewImage(id, view_jpeg).status();
+}
+
+StatusOr<int64_t> WriteTxn::PutKeyViewImage(int64_t id,
+                                            std::string_view view_jpeg) {
   if (view_jpeg.empty()) return id;
   IOM_ASSIGN_OR_RETURN(
       Statement st,

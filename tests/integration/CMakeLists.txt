@@ -7,6 +7,14 @@ if(TARGET daemon_api_test)
   add_dependencies(daemon_api_test iomd iom-mock-vlm)
 endif()
 
+iom_test(daemon_views_test
+  SOURCES views_fixture.cc daemon_key_views_test.cc daemon_regions_test.cc
+  LIBS iom_test_support iom_proto PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  LABELS integration)
+if(TARGET daemon_views_test)
+  add_dependencies(daemon_views_test iomd)
+endif()
+
 # The README's curl session, extracted from README.md and run with bash
 # against a real iomd (free port, fresh data dir), twice; every answer's
 # fields are checked. 77: bash or curl missing (skipped).

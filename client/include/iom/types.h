@@ -28,12 +28,43 @@ struct Candidate {
   double score = 0;
 };
 
+// Where in a frame the object is, when the robot already knows: a
+// detector's box, or a segmentation mask. The daemon computes the key on
+// it; a region outside the frame, empty, or a mask of another size is 400.
+struct Region {
+  struct Box {
+    double x = 0;  // pixels of the frame as sent, from its top-left corner
+    double y = 0;
+    double width = 0;
+    double height = 0;
+  };
+  std::optional<Box> box;
+  std::string mask_png;  // a PNG of the frame's size, nonzero on the object
+};
+
+// Whether the daemon looks for a QR code in the frames; unset: the
+// deployment's default.
+enum class QrMode { kNever, kAuto, kAlways };
+// "never" | "auto" | "always".
+const char* QrModeName(QrMode mode);
+
+// One more frame of a recall, with its region.
+struct RecallFrame {
+  std::string image;  // encoded JPEG/PNG bytes
+  std::optional<Region> region;
+};
+
 // POST /v1/recall. Give an image, an object_key, or both (the key wins).
 struct RecallRequest {
   std::string task;
   std::string image;  // encoded JPEG/PNG bytes; may be empty with object_key
   std::string robot_id;
   std::optional<std::string> object_key;
+  std::optional<Region> region;  // of `image`
+  // Earlier frames of the same approach (the daemon fuses the evidence);
+  // with `image`, at most the daemon's --max-recall-frames (default 3).
+  std::vector<RecallFrame> images;
+  std::optional<QrMode> qr;
 };
 
 struct RecallResult {
@@ -73,7 +104,11 @@ struct EncounterRequest {
   // first post's result. Left empty, the client generates one per call.
   std::optional<std::string> idempotency_key;
   std::string first_frame;          // encoded bytes; may be empty with an id
+  std::optional<Region> first_frame_region;
   std::vector<std::string> frames;  // encoded bytes
+  // Empty, or one per frame (nullopt: the whole frame).
+  std::vector<std::optional<Region>> frame_regions;
+  std::optional<QrMode> qr;
   std::vector<ExecutedOp> operations;
   std::vector<std::vector<double>> actions;  // per step, any dimension
   bool success = false;
@@ -95,7 +130,9 @@ struct EncounterResult {
   std::string distillation;  // "done" | "pending" | "failed" | "skipped"
   std::optional<Procedure> procedure;  // set when distillation is "done"
   std::string detail;
-  bool key_view_added = false;
+  bool key_view_added = false;  // first_frame became a key view now
+  // Frames queued to be keyed after the answer (each may become a key view).
+  int64_t key_views_pending = 0;
   std::optional<SelfCorrection> self_correction;
   bool ambiguous = false;
   // The idempotency key was seen before: this is the first post's result

@@ -54,13 +54,20 @@ class MemoryServiceTest : public ::testing::Test {
     ASSERT_TRUE(service_->Load().ok());
   }
   json Recall(const std::string& task, const std::string& key) {
-    RecallRequest r{task, "", "test-robot", key};
+    RecallRequest r;
+    r.task = task;
+    r.robot_id = "test-robot";
+    r.object_key = key;
     StatusOr<json> out = service_->Recall(r);
     EXPECT_TRUE(out.ok()) << out.status().ToString();
     return out.ok() ? *out : json();
   }
   json RecallImage(const std::string& task, const std::string& jpeg) {
-    StatusOr<json> out = service_->Recall({task, jpeg, "test-robot", {}});
+    RecallRequest r;
+    r.task = task;
+    r.image = jpeg;
+    r.robot_id = "test-robot";
+    StatusOr<json> out = service_->Recall(r);
     EXPECT_TRUE(out.ok()) << out.status().ToString();
     return out.ok() ? *out : json();
   }
@@ -242,6 +249,46 @@ TEST_F(MemoryServiceTest, AppearanceRecallSurvivesRestartAndForgetsOnDelete) {
   ASSERT_TRUE(service_->DeleteInstance(id).ok());
   EXPECT_FALSE(RecallImage("cabinet", SceneJpeg(1, 1))["hit"]);
   EXPECT_EQ(service_->GetInstance(id).status().code(), StatusCode::kNotFound);
+}
+
+TEST_F(MemoryServiceTest, LaterFramesAreKeyedByAJobAfterTheAnswer) {
+  EncounterRequest e;
+  e.task = "cabinet";
+  e.first_frame = SceneJpeg(1, 0);
+  e.operations = Log({{"pull-drawer", S}});
+  e.success = true;
+  auto first = Post(e);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  const int64_t id = first->body["instance_id"];
+  EXPECT_EQ(first->body["key_views_pending"], 0);
+  // The same instance seen from elsewhere: the answer needs no frame, so
+  // every frame waits for the job.
+  EncounterRequest later = e;
+  later.idempotency_key = "later";
+  later.instance_id = id;
+  later.frames = {SceneJpeg(7, 0), SceneJpeg(7, 1)};
+  auto posted = Post(later);
+  ASSERT_TRUE(posted.ok()) << posted.status().ToString();
+  EXPECT_FALSE(posted->body["key_view_added"]);
+  EXPECT_EQ(posted->body["key_views_pending"], 3);
+  EXPECT_FALSE(RecallImage("cabinet", SceneJpeg(7, 2))["hit"]);
+
+  jobs::JobRunner runner(store_.get(), &SystemClock::Get(),
+                         {.kinds = {kKeyViewsJob}});
+  runner.Register(kKeyViewsJob, service_->MakeKeyViewJobHandler());
+  StatusOr<bool> ran = runner.RunOnce();
+  ASSERT_TRUE(ran.ok() && *ran) << ran.status().ToString();
+  EXPECT_FALSE(*runner.RunOnce());  // one job per encounter
+  // The first frame duplicates the stored view; the new place is kept.
+  const int views = (*service_->GetInstance(id))["key_views"];
+  EXPECT_GE(views, 2);
+  EXPECT_LE(views, 3);
+  EXPECT_EQ(RecallImage("cabinet", SceneJpeg(7, 2))["instance_id"], id);
+  Reopen();
+  EXPECT_EQ(RecallImage("cabinet", SceneJpeg(7, 2))["instance_id"], id);
+  json encounter = *service_->GetEncounter(posted->body["encounter_id"]);
+  EXPECT_EQ(encounter["key_view_job"]["state"], "done");
+  EXPECT_FALSE(encounter.contains("job"));  // no VLM distillation
 }
 
 TEST_F(MemoryServiceTest, TasksRegisterAndValidate) {
