@@ -45,6 +45,20 @@ void AddOptions(CLI::App& app, DaemonConfig& c) {
                  "open connections before a canned 503")
       ->envname("IOM_MAX_CONNECTIONS")
       ->capture_default_str();
+  app.add_option("--max-connections-per-address",
+                 c.max_connections_per_address,
+                 "open connections per client address (0: no cap)")
+      ->envname("IOM_MAX_CONNECTIONS_PER_ADDRESS")
+      ->capture_default_str();
+  app.add_option("--max-pending-heads-per-address",
+                 c.max_pending_heads_per_address,
+                 "connections per address still sending a head (0: no cap)")
+      ->envname("IOM_MAX_PENDING_HEADS_PER_ADDRESS")
+      ->capture_default_str();
+  app.add_option("--trusted-proxies", c.trusted_proxies,
+                 "comma-separated proxy addresses whose X-Forwarded-For "
+                 "is believed")
+      ->envname("IOM_TRUSTED_PROXIES");
   app.add_option("--max-inflight", c.max_inflight,
                  "concurrent heavy requests (0: 2x cores)")
       ->envname("IOM_MAX_INFLIGHT")
@@ -261,6 +275,11 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "synchronous-full = " << c.synchronous_full << "\n"
       << "worker-threads = " << c.worker_threads << "\n"
       << "max-connections = " << c.max_connections << "\n"
+      << "max-connections-per-address = " << c.max_connections_per_address
+      << "\n"
+      << "max-pending-heads-per-address = "
+      << c.max_pending_heads_per_address << "\n"
+      << "trusted-proxies = " << c.trusted_proxies << "\n"
       << "max-inflight = " << c.max_inflight << "\n"
       << "max-queued = " << c.max_queued << "\n"
       << "max-body-mb = " << c.max_body_mb << "\n"

@@ -27,7 +27,12 @@ struct DaemonConfig {
   bool synchronous_full = true;
   // HTTP limits.
   int worker_threads = 32;
-  int max_connections = 128;
+  int max_connections = 512;
+  // Per client address (0: no cap); trusted proxies are exempt and their
+  // forwarded clients capped instead (docs/security.md#fair-limits).
+  int max_connections_per_address = 32;
+  int max_pending_heads_per_address = 8;
+  std::string trusted_proxies;  // comma-separated addresses
   int max_inflight = 0;  // 0: twice the cores
   int max_queued = 64;
   int max_body_mb = 64;

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "proto/catalog.h"
 #include "server/api/routes.h"
@@ -53,6 +55,21 @@ StatusOr<int> LockDataDir(const std::string& dir) {
     return FailedPrecondition("another iomd holds " + path);
   }
   return fd;
+}
+
+// "a, b,c" -> {"a", "b", "c"}: the --trusted-proxies list.
+std::vector<std::string> SplitAddresses(const std::string& list) {
+  std::vector<std::string> out;
+  std::string item;
+  for (char ch : list + ",") {
+    if (ch == ',') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+    } else if (ch != ' ' && ch != '\t') {
+      item += ch;
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -224,6 +241,11 @@ Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
   so.port = port;
   so.worker_threads = static_cast<size_t>(config.worker_threads);
   so.max_connections = static_cast<size_t>(config.max_connections);
+  so.max_connections_per_address =
+      static_cast<size_t>(config.max_connections_per_address);
+  so.max_pending_heads_per_address =
+      static_cast<size_t>(config.max_pending_heads_per_address);
+  so.trusted_proxies = SplitAddresses(config.trusted_proxies);
   so.max_inflight = static_cast<size_t>(config.max_inflight);
   so.max_queued = static_cast<size_t>(config.max_queued);
   so.max_body_bytes = static_cast<size_t>(config.max_body_mb) << 20;

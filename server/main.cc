@@ -1,14 +1,21 @@
 // iomd: the IOM memory daemon. `iomd --help` lists every option.
+#include <malloc.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "server/config.h"
 #include "server/daemon.h"
 
 int main(int argc, char** argv) {
+  // glibc gives threads that allocate at once their own arenas (up to 8
+  // per core) and keeps what each freed: with 32 HTTP workers decoding
+  // large bodies, RSS climbed to the sum of every arena's peak. A few
+  // arenas keep lock contention low; MALLOC_ARENA_MAX overrides.
+  if (!std::getenv("MALLOC_ARENA_MAX")) mallopt(M_ARENA_MAX, 4);
   iom::daemon::ParsedCommandLine parsed =
       iom::daemon::ParseCommandLine(argc, argv);
   if (parsed.exit_code) {
