@@ -99,56 +99,66 @@ struct StageTimes {
   int decoder_frames = 0;  // frames where the QR decoder ran
 };
 
-StageTimes TimePrepare(const Recognizer& rec,
-                       const std::vector<std::string>& frames, int samples,
-                       const PrepareOptions& options) {
-  StageTimes t;
+void AddSample(const PreparedImage& p, double total_ms, StageTimes* t) {
+  t->total.push_back(total_ms);
+  t->decode.push_back(p.trace.decode_ms);
+  t->qr.push_back(p.trace.qr_ms);
+  t->key.push_back(p.trace.key_ms);
+  t->jpeg.push_back(p.trace.jpeg_ms);
+  if (p.trace.qr_decodes > 0) ++t->decoder_frames;
+}
+
+// Each frame is prepared with every option in turn (kAlways on every fifth
+// frame: it decodes every frame), so load on the shared machine affects
+// them alike.
+std::vector<StageTimes> TimePrepare(const Recognizer& rec,
+                                    const std::vector<std::string>& frames,
+                                    int samples,
+                                    const std::vector<PrepareOptions>& options) {
+  std::vector<StageTimes> t(options.size());
   for (int i = 0; i < samples; ++i) {
     const std::string& f = frames[i % frames.size()];
-    const auto t0 = Clock::now();
-    auto p = rec.Prepare(f, options);
-    const auto t1 = Clock::now();
-    if (!p.ok()) continue;
-    t.total.push_back(Ms(t0, t1));
-    t.decode.push_back(p->trace.decode_ms);
-    t.qr.push_back(p->trace.qr_ms);
-    t.key.push_back(p->trace.key_ms);
-    t.jpeg.push_back(p->trace.jpeg_ms);
-    if (p->trace.qr_decodes > 0) ++t.decoder_frames;
+    for (size_t k = 0; k < options.size(); ++k) {
+      if (options[k].qr == QrMode::kAlways && i % 5 != 0) continue;
+      const auto t0 = Clock::now();
+      auto p = rec.Prepare(f, options[k]);
+      const auto t1 = Clock::now();
+      if (p.ok()) AddSample(*p, Ms(t0, t1), &t[k]);
+    }
   }
   return t;
 }
 
-// Key time with each QR mode, then its stages (the stages are wall time of
-// the stage inside Prepare, which on a busy machine includes waiting).
+// Key time with each QR mode, then its stages (CPU time of this thread).
 std::vector<LatencyRow> KeyLatency(const Recognizer& rec,
                                    const std::vector<std::string>& frames,
                                    const std::string& size, int samples) {
-  std::vector<LatencyRow> rows;
-  // Warm-up: first calls pay for page faults and lazy OpenCV set-up.
-  (void)TimePrepare(rec, frames, 8, PrepareOptions{});
+  std::vector<PrepareOptions> options;
   for (QrMode mode : {QrMode::kNever, QrMode::kAuto, QrMode::kAlways}) {
-    PrepareOptions o;
-    o.key_view_jpeg = false;
-    o.qr = mode;
-    // kAlways decodes every frame: fewer samples keep the run short.
-    const int n = mode == QrMode::kAlways ? std::max(10, samples / 5) : samples;
-    const StageTimes t = TimePrepare(rec, frames, n, o);
-    const std::string m(QrModeName(mode));
-    LatencyRow r = Row("key, QR " + m + " (" + size + " jpeg)", 0, "-", t.total);
-    r.extra = t.total.empty() ? 0 : static_cast<double>(t.decoder_frames) / t.total.size();
+    options.push_back(PrepareOptions{.key_view_jpeg = false, .qr = mode});
+  }
+  options.push_back(PrepareOptions{.key_view_jpeg = true, .qr = QrMode::kAuto});
+  // Warm-up: first calls pay for page faults and lazy OpenCV set-up.
+  (void)TimePrepare(rec, frames, static_cast<int>(frames.size()),
+                    {options[0]});
+  const std::vector<StageTimes> t = TimePrepare(rec, frames, samples, options);
+  std::vector<LatencyRow> rows;
+  for (size_t k = 0; k < 3; ++k) {
+    const std::string m(QrModeName(*options[k].qr));
+    LatencyRow r =
+        Row("key, QR " + m + " (" + size + " jpeg)", 0, "-", t[k].total);
+    r.extra = t[k].total.empty() ? 0
+                                 : static_cast<double>(t[k].decoder_frames) /
+                                       t[k].total.size();
     r.extra_name = "decoder-ran share";
     rows.push_back(r);
-    rows.push_back(Row("  decode", 0, "-", t.decode));
-    rows.push_back(Row("  QR " + m, 0, "-", t.qr));
-    rows.push_back(Row("  colour + ORB", 0, "-", t.key));
+    rows.push_back(Row("  decode", 0, "-", t[k].decode));
+    rows.push_back(Row("  QR " + m, 0, "-", t[k].qr));
+    rows.push_back(Row("  colour + ORB", 0, "-", t[k].key));
   }
-  PrepareOptions o;
-  o.key_view_jpeg = true;
-  const StageTimes t = TimePrepare(rec, frames, samples, o);
   rows.push_back(Row("key + key-view jpeg, QR auto (" + size + ")", 0, "-",
-                     t.total));
-  rows.push_back(Row("  key-view jpeg encode", 0, "-", t.jpeg));
+                     t[3].total));
+  rows.push_back(Row("  key-view jpeg encode", 0, "-", t[3].jpeg));
   return rows;
 }
 

@@ -30,6 +30,9 @@ constexpr int kMinContrast = 40;
 // Finder patterns need at least this many pixels per module to be told
 // from noise.
 constexpr float kMinModulePx = 1.5f;
+// Rows scanned: every other one. A pattern's centre run is 3 modules
+// (>= 4.5 px) tall, so at least two scanned rows still cross it.
+constexpr int kRowStep = 2;
 // The three patterns of one code: module sizes within this ratio, legs
 // within kLegRatio of each other, hypotenuse within kRightAngleTol of
 // Pythagoras (perspective and print skew bend both), legs of 14..170
@@ -70,6 +73,7 @@ cv::Mat Binarize(const cv::Mat& gray) {
       cv::MORPH_RECT, cv::Size(2 * kWindowBlocks + 1, 2 * kWindowBlocks + 1));
   cv::erode(lo, lo, k);
   cv::dilate(hi, hi, k);
+  // Flat windows get threshold -1: nothing there is dark.
   cv::Mat thr(bh, bw, CV_16S);
   for (int y = 0; y < bh; ++y) {
     for (int x = 0; x < bw; ++x) {
@@ -78,15 +82,12 @@ cv::Mat Binarize(const cv::Mat& gray) {
           static_cast<int16_t>(h - l < kMinContrast ? -1 : (l + h) / 2);
     }
   }
-  cv::Mat bin(gray.size(), CV_8U);
-  for (int y = 0; y < gray.rows; ++y) {
-    const uint8_t* row = gray.ptr<uint8_t>(y);
-    const int16_t* t = thr.ptr<int16_t>(y / kBlock);
-    uint8_t* out = bin.ptr<uint8_t>(y);
-    for (int x = 0; x < gray.cols; ++x) {
-      out[x] = row[x] <= t[x / kBlock] ? 255 : 0;
-    }
-  }
+  cv::Mat full, gray16, bin;
+  cv::resize(thr, full, cv::Size(bw * kBlock, bh * kBlock), 0, 0,
+             cv::INTER_NEAREST);
+  gray.convertTo(gray16, CV_16S);
+  cv::compare(gray16, full(cv::Rect(0, 0, gray.cols, gray.rows)), bin,
+              cv::CMP_LE);
   return bin;
 }
 
@@ -173,7 +174,7 @@ void ConfirmFinder(const cv::Mat& bin, const std::array<int, 5>& r, int end,
 
 std::vector<Finder> FindFinders(const cv::Mat& bin) {
   std::vector<Finder> finders;
-  for (int y = 0; y < bin.rows; ++y) {
+  for (int y = 0; y < bin.rows; y += kRowStep) {
     const uint8_t* row = bin.ptr<uint8_t>(y);
     std::array<int, 5> r{};
     int runs = 0, len = 0;

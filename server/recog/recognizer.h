@@ -132,6 +132,7 @@ struct PrepareTrace {
   bool qr_scanned = false;  // the finder-pattern scan ran
   int qr_decodes = 0;       // decoder runs (each 5-200 ms)
   int decode_scale = 1;     // the frame was decoded at 1/decode_scale
+  // CPU time of the calling thread per stage.
   double decode_ms = 0, qr_ms = 0, key_ms = 0, jpeg_ms = 0;
 };
 
@@ -181,7 +182,10 @@ class Recognizer {
   Recognizer(const Recognizer&) = delete;
   Recognizer& operator=(const Recognizer&) = delete;
 
-  // Gate, decode, QR, key. Image errors as InspectImage.
+  // Gate, decode (once, at 1/2, 1/4 or 1/8 when the frame or region is
+  // much larger than the key needs), QR as options.qr (else qr_mode) says,
+  // key on options.region. Image errors as InspectImage; region errors are
+  // kInvalidArgument starting "region.box:", "region.mask:" or "region:".
   StatusOr<PreparedImage> Prepare(std::string_view image_bytes,
                                   const PrepareOptions& options = {}) const;
 
@@ -195,7 +199,8 @@ class Recognizer {
 
   Recognition Recognize(const KeyView& query) const;
   // True when the instance has fewer than max_views_per_instance views and
-  // none of them is as similar as novelty_threshold to `key`.
+  // none of them is as similar as novelty_threshold to `key`. Superseded
+  // by DecideKeyView, which also replaces views at the cap.
   bool IsNovelView(int64_t instance_id, const KeyView& key) const;
   // Whether to keep a new key view of an instance, over the whole
   // encounter (policy in key_view_policy.h and docs/recognition.md): kSkip
