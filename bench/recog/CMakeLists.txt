@@ -3,6 +3,7 @@ if(NOT IOM_BUILD_BENCH)
 endif()
 add_executable(iom-recog-bench
   accuracy.cc
+  calibrate.cc
   dataset.cc
   latency.cc
   main.cc

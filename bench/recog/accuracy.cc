@@ -1,5 +1,7 @@
 #include "bench/recog/accuracy.h"
 
+#include <cstdlib>
+
 #include <algorithm>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
@@ -45,11 +47,32 @@ uint64_t Seed(int obj, int deg, Role role, Variant v) {
          15485863ull * static_cast<uint64_t>(v) + 12345;
 }
 
+// Registered angles of one trial: views3 registers 3 sides 120° apart.
+std::vector<int> RegisteredAngles(Variant v, int base) {
+  if (v != Variant::kViews3) return {base};
+  return {base, (base + 120) % 360, (base + 240) % 360};
+}
+
+// Distance in degrees from `deg` to the nearest registered angle.
+int OffsetFrom(const std::vector<int>& registered, int deg) {
+  int best = 360;
+  for (int r : registered) {
+    const int d = std::abs(deg - r) % 360;
+    best = std::min(best, std::min(d, 360 - d));
+  }
+  return best;
+}
+
 Frame MakePrepared(const Recognizer& rec, const cv::Mat& image, Variant v,
-                   uint64_t seed) {
-  const std::string bytes = MakeFrame(image, v, seed);
+                   uint64_t scene_seed, uint64_t view_seed) {
+  const Variant photo = v == Variant::kViews3 ? Variant::kClean : v;
+  const std::string bytes =
+      v == Variant::kInPlace ? MakeInPlaceFrame(image, scene_seed, view_seed)
+                             : MakeFrame(image, photo, view_seed);
   Frame f;
-  StatusOr<PreparedImage> p = rec.Prepare(bytes, {.key_view_jpeg = false});
+  PrepareOptions options;
+  options.key_view_jpeg = false;
+  StatusOr<PreparedImage> p = rec.Prepare(bytes, options);
   if (p.ok()) f.key = std::move(p->key);
   if (!p.ok())
     std::fprintf(stderr, "prepare: %s\n", p.status().ToString().c_str());
@@ -59,92 +82,103 @@ Frame MakePrepared(const Recognizer& rec, const cv::Mat& image, Variant v,
 
 using FrameMap = std::map<std::tuple<int, int, int>, Frame>;
 
+// Registration frames at the registered angles, query frames at every
+// offset either side of each. In place, every frame of an object shares
+// the scene of its registration at `base`.
 FrameMap PrepareFrames(const Recognizer& rec, const Coil& coil, Variant v,
                        int base, const std::vector<int>& offsets) {
   FrameMap frames;
+  const std::vector<int> regs = RegisteredAngles(v, base);
   for (const auto& [obj, views] : coil.objects) {
-    frames[{obj, base, kRegister}] =
-        MakePrepared(rec, views.at(base), v, Seed(obj, base, kRegister, v));
-    for (int off : offsets) {
-      for (int deg : {(base + off) % 360, (base - off + 360) % 360}) {
-        if (frames.count({obj, deg, kQuery}) || !views.count(deg)) continue;
-        frames[{obj, deg, kQuery}] =
-            MakePrepared(rec, views.at(deg), v, Seed(obj, deg, kQuery, v));
+    const uint64_t scene = Seed(obj, base, kRegister, v);
+    for (int r : regs) {
+      if (!views.count(r)) continue;
+      frames[{obj, r, kRegister}] = MakePrepared(
+          rec, views.at(r), v, scene, Seed(obj, r, kRegister, v));
+      for (int off : offsets) {
+        for (int deg : {(r + off) % 360, (r - off + 360) % 360}) {
+          if (frames.count({obj, deg, kQuery}) || !views.count(deg)) continue;
+          frames[{obj, deg, kQuery}] = MakePrepared(
+              rec, views.at(deg), v, scene, Seed(obj, deg, kQuery, v));
+        }
       }
     }
   }
   return frames;
 }
 
-// Appends the outcome of one query for every method.
-void Record(const Recognition& r, const Frame& q,
-            const std::map<int, const Frame*>& registered, QueryOutcome base,
-            Variant v, AccuracyResult* out) {
-  QueryOutcome fused = base, global = base, local = base, hist = base;
-  if (!r.candidates.empty()) {
-    fused.top = r.candidates[0].instance_id;
-    fused.top_score = r.candidates[0].score;
-  }
-  double best_g = -1, best_l = -1;
-  for (const Candidate& c : r.candidates) {
-    out->pairs.push_back({c.global_similarity, c.inliers,
-                          c.instance_id == base.truth, out->queries,
-                          base.known});
-    if (c.global_similarity > best_g) {
-      best_g = c.global_similarity;
-      global.top = c.instance_id;
-      global.top_score = best_g;
-    }
-    const double l = c.inliers + 1e-3 * c.global_similarity;  // tie-break
-    if (l > best_l) {
-      best_l = l;
-      local.top = c.instance_id;
-      local.top_score = l;
-    }
-  }
-  double best_h = -1;
-  for (const auto& [id, f] : registered) {
-    const double s = Intersection(q.hsv, f->hsv);
-    if (s > best_h) {
-      best_h = s;
-      hist.top = id;
-      hist.top_score = s;
-    }
-  }
-  out->methods["iom"].outcomes[v].push_back(fused);
-  out->methods["iom-global"].outcomes[v].push_back(global);
-  out->methods["iom-local"].outcomes[v].push_back(local);
-  out->methods["hsv-hist"].outcomes[v].push_back(hist);
-  ++out->queries;
-}
-
-void RunFold(const Coil& coil, const FrameMap& frames,
-             const std::vector<int>& held, int base, Variant v,
-             const AccuracyOptions& o, AccuracyResult* out) {
-  RecognizerConfig config = o.config;
-  config.max_candidates = 1000;  // every registered object, for the ablations
-  config.shortlist_size = 1000;
+std::unique_ptr<Recognizer> Register(const RecognizerConfig& base_config,
+                                     const FrameMap& frames,
+                                     const std::vector<int>& objects,
+                                     std::map<int, std::vector<const Frame*>>*
+                                         registered) {
+  RecognizerConfig config = base_config;
+  config.max_candidates = 1000;  // every registered object
   std::unique_ptr<Recognizer> rec =
       std::move(Recognizer::Create(config)).value();
-  std::map<int, const Frame*> registered;
-  for (const auto& [obj, views] : coil.objects) {
-    if (std::find(held.begin(), held.end(), obj) != held.end()) continue;
-    const Frame& f = frames.at({obj, base, kRegister});
-    if (!rec->AddView(obj, obj, f.key).ok()) continue;
-    registered[obj] = &f;
+  int64_t view_id = 1;
+  for (const auto& [k, f] : frames) {
+    const auto [obj, deg, role] = k;
+    if (role != kRegister ||
+        std::find(objects.begin(), objects.end(), obj) == objects.end()) {
+      continue;
+    }
+    if (!rec->AddView(obj, view_id++, f.key).ok()) continue;
+    (*registered)[obj].push_back(&f);
   }
-  for (const auto& [obj, views] : coil.objects) {
-    const bool known = registered.count(obj) > 0;
-    for (int off : o.offsets) {
-      for (int deg : {(base + off) % 360, (base - off + 360) % 360}) {
-        auto it = frames.find({obj, deg, kQuery});
-        if (it == frames.end()) continue;
-        QueryOutcome q{.offset = off, .known = known, .truth = obj};
-        Record(rec->Recognize(it->second.key), it->second, registered, q, v,
-               out);
-      }
+  return rec;
+}
+
+void RunFold(const FrameMap& frames, const std::vector<int>& objs,
+             const std::vector<int>& held, int base, Variant v,
+             const AccuracyOptions& o, AccuracyResult* out) {
+  std::vector<int> gallery;
+  for (int obj : objs) {
+    if (std::find(held.begin(), held.end(), obj) == held.end()) {
+      gallery.push_back(obj);
     }
   }
+  std::map<int, std::vector<const Frame*>> registered;
+  std::unique_ptr<Recognizer> rec =
+      Register(o.config, frames, gallery, &registered);
+  const std::vector<int> regs = RegisteredAngles(v, base);
+  for (const auto& [k, q] : frames) {
+    const auto [obj, deg, role] = k;
+    if (role != kQuery) continue;
+    const int off = OffsetFrom(regs, deg);
+    if (std::find(o.offsets.begin(), o.offsets.end(), off) == o.offsets.end())
+      continue;
+    QueryOutcome base_q{.offset = off, .known = registered.count(obj) > 0,
+                        .truth = obj};
+    QueryOutcome fused = base_q, hist = base_q;
+    const Recognition r = rec->Recognize(q.key);
+    if (!r.candidates.empty()) {
+      fused.top = r.candidates[0].instance_id;
+      fused.top_score = r.confidence;
+    }
+    fused.accepted = r.hit;
+    fused.accepted_id = r.instance_id.value_or(-1);
+    double best_h = -1;
+    for (const auto& [id, fs] : registered) {
+      for (const Frame* f : fs) {
+        const double s = Intersection(q.hsv, f->hsv);
+        if (s > best_h) {
+          best_h = s;
+          hist.top = id;
+          hist.top_score = s;
+        }
+      }
+    }
+    out->methods["iom"].outcomes[v].push_back(fused);
+    out->methods["hsv-hist"].outcomes[v].push_back(hist);
+    ++out->queries;
+  }
+}
+
+std::vector<int> Objects(const Coil& coil) {
+  std::vector<int> objs;
+  for (const auto& [obj, views] : coil.objects) objs.push_back(obj);
+  return objs;
 }
 
 }  // namespace
@@ -153,8 +187,7 @@ AccuracyResult RunAccuracy(const Coil& coil, const AccuracyOptions& o) {
   AccuracyResult out;
   std::unique_ptr<Recognizer> prep =
       std::move(Recognizer::Create(o.config)).value();
-  std::vector<int> objs;
-  for (const auto& [obj, views] : coil.objects) objs.push_back(obj);
+  const std::vector<int> objs = Objects(coil);
   for (Variant v : o.variants) {
     for (int base : o.bases) {
       const FrameMap frames = PrepareFrames(*prep, coil, v, base, o.offsets);
@@ -166,9 +199,48 @@ AccuracyResult RunAccuracy(const Coil& coil, const AccuracyOptions& o) {
              i < std::min(objs.size(), (f + 1) * o.holdout); ++i) {
           held.push_back(objs[i]);
         }
-        RunFold(coil, frames, held, base, v, o, &out);
+        RunFold(frames, objs, held, base, v, o, &out);
       }
       std::fprintf(stderr, "  %s base %d: done\n", VariantName(v), base);
+    }
+  }
+  return out;
+}
+
+std::vector<QueryEvidence> CollectEvidence(const Coil& coil,
+                                           const AccuracyOptions& o) {
+  std::vector<QueryEvidence> out;
+  std::unique_ptr<Recognizer> prep =
+      std::move(Recognizer::Create(o.config)).value();
+  const std::vector<int> objs = Objects(coil);
+  // Every view verified: the evidence must not depend on the shortlist
+  // or the budget of the gallery it was collected in.
+  RecognizerConfig all = o.config;
+  all.shortlist_size = 1000;
+  all.max_verifications = 100000;
+  all.verify_after_decisive = 100000;
+  for (Variant v : o.variants) {
+    for (int base : o.bases) {
+      const FrameMap frames = PrepareFrames(*prep, coil, v, base, o.offsets);
+      std::map<int, std::vector<const Frame*>> registered;
+      std::unique_ptr<Recognizer> rec =
+          Register(all, frames, objs, &registered);
+      const std::vector<int> regs = RegisteredAngles(v, base);
+      for (const auto& [k, q] : frames) {
+        const auto [obj, deg, role] = k;
+        if (role != kQuery) continue;
+        const int off = OffsetFrom(regs, deg);
+        if (std::find(o.offsets.begin(), o.offsets.end(), off) ==
+            o.offsets.end())
+          continue;
+        out.push_back({.variant = static_cast<int>(v),
+                       .base = base,
+                       .object = obj,
+                       .offset = off,
+                       .candidates = rec->Recognize(q.key).candidates});
+      }
+      std::fprintf(stderr, "  evidence %s base %d: done\n", VariantName(v),
+                   base);
     }
   }
   return out;

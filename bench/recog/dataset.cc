@@ -123,6 +123,10 @@ const char* VariantName(Variant v) {
       return "clutter";
     case Variant::kClutterLight:
       return "clutter+light";
+    case Variant::kInPlace:
+      return "inplace";
+    case Variant::kViews3:
+      return "views3";
   }
   return "?";
 }
@@ -203,8 +207,42 @@ cv::Mat ChangeLighting(const cv::Mat& image, uint64_t seed) {
   return out;
 }
 
+namespace {
+
+// A robot's viewpoint a little off the previous one, as a similarity of
+// the whole frame: shift up to 4% of the width, scale 0.95..1.05, roll up
+// to 3 degrees (borders replicated, as a camera would see more scene).
+cv::Mat ShiftViewpoint(const cv::Mat& img, uint64_t seed) {
+  cv::RNG rng(Mix(seed ^ 0x243F6A8885A308D3ull));
+  const double shift = 0.04 * img.cols;
+  const cv::Point2f centre(img.cols / 2.0f, img.rows / 2.0f);
+  cv::Mat m = cv::getRotationMatrix2D(centre, rng.uniform(-3.0, 3.0),
+                                      rng.uniform(0.95, 1.05));
+  m.at<double>(0, 2) += rng.uniform(-shift, shift);
+  m.at<double>(1, 2) += rng.uniform(-shift, shift);
+  cv::Mat out;
+  cv::warpAffine(img, out, m, img.size(), cv::INTER_LINEAR,
+                 cv::BORDER_REPLICATE);
+  return out;
+}
+
+std::string EncodeScene(const cv::Mat& img) {
+  std::vector<uchar> buf;
+  cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return std::string(buf.begin(), buf.end());
+}
+
+}  // namespace
+
+std::string MakeInPlaceFrame(const cv::Mat& object, uint64_t scene_seed,
+                             uint64_t view_seed) {
+  return EncodeScene(ShiftViewpoint(
+      PasteOnClutter(object, cv::Size(320, 240), scene_seed), view_seed));
+}
+
 std::string MakeFrame(const cv::Mat& object, Variant v, uint64_t seed,
                       cv::Size scene_size) {
+  if (v == Variant::kInPlace) return MakeInPlaceFrame(object, seed, seed);
   cv::Mat img = object;
   if (v == Variant::kClutter || v == Variant::kClutterLight) {
     img = PasteOnClutter(object, cv::Size(320, 240), seed);

@@ -10,6 +10,12 @@
 //            (shapes, textures, text), registration and query on
 //            different scenes, JPEG-encoded like a camera frame
 //   clutter+light  both
+//   inplace  the object left where it stood: registration and query share
+//            one cluttered scene (per object) with the object at the same
+//            spot, and every frame is seen from a slightly shifted
+//            viewpoint (small random shift, scale and roll of the whole
+//            frame); unknown objects stand on scenes never registered
+//   views3   clean, but 3 views per object registered, 120° apart
 // Everything is generated from a fixed seed.
 #ifndef IOM_BENCH_RECOG_DATASET_H_
 #define IOM_BENCH_RECOG_DATASET_H_
@@ -22,7 +28,14 @@
 
 namespace iom::recog::bench {
 
-enum class Variant { kClean, kLight, kClutter, kClutterLight };
+enum class Variant {
+  kClean,
+  kLight,
+  kClutter,
+  kClutterLight,
+  kInPlace,
+  kViews3
+};
 const char* VariantName(Variant v);
 
 // Loads objN__DEG.png files: objects[obj][deg] = BGR image.
@@ -46,6 +59,12 @@ cv::Mat ChangeLighting(const cv::Mat& image, uint64_t seed);
 // to `scene_size` (the latency benchmark sends 640×480).
 std::string MakeFrame(const cv::Mat& object, Variant v, uint64_t seed,
                       cv::Size scene_size = cv::Size(320, 240));
+
+// The inplace variant: `object` pasted on the scene `scene_seed` names, at
+// the spot and scale that seed names, then the whole frame seen from a
+// viewpoint shifted a little (`view_seed`). JPEG q90, 320×240.
+std::string MakeInPlaceFrame(const cv::Mat& object, uint64_t scene_seed,
+                             uint64_t view_seed);
 
 }  // namespace iom::recog::bench
 

@@ -3,6 +3,7 @@
 //
 //   iom-recog-bench [--data DIR] [--quick] [--out results.json]
 //                   [--local orb|sift|akaze|none] [--calibrate]
+//                   [--legacy-model] [--variants clean,light,...]
 //
 // Prints markdown tables on stdout (progress on stderr) and writes the same
 // figures as JSON with --out.
@@ -18,8 +19,6 @@
 namespace iom::recog::bench {
 namespace {
 
-const char* const kMethods[] = {"hsv-hist", "iom", "iom-global", "iom-local"};
-
 LocalFeatureKind ParseKind(const std::string& s) {
   if (s == "sift") return LocalFeatureKind::kSift;
   if (s == "akaze") return LocalFeatureKind::kAkaze;
@@ -27,89 +26,116 @@ LocalFeatureKind ParseKind(const std::string& s) {
   return LocalFeatureKind::kOrb;
 }
 
+void PrintCells(const std::vector<OffsetStats>& iom,
+                const std::vector<OffsetStats>* hist, const char* variant,
+                const char* key, nlohmann::json* json) {
+  std::printf(hist ? "| offset | hsv-hist top-1 / oracle | iom top-1 |"
+                   : "| offset | top-1 |");
+  std::printf(
+      " known accepted and right | false accepts (unknown) | wrong "
+      "instance (known) |\n|---|---|---|---|---|%s\n",
+      hist ? "---|" : "");
+  for (size_t row = 0; row < iom.size(); ++row) {
+    const OffsetStats& s = iom[row];
+    std::printf(s.offset < 0 ? "| all |" : "| ±%d° |", s.offset);
+    if (hist) {
+      std::printf(" %.2f / %.2f |", (*hist)[row].top1,
+                  (*hist)[row].accepted_at_zero_fa);
+    }
+    std::printf(" %.2f | %.2f | %.3f (%d/%d) | %.3f (%d/%d) |\n", s.top1,
+                s.accepted_right, s.false_accepts, s.false_accept_count,
+                s.unknown, s.wrong_instance, s.wrong_instance_count, s.known);
+    nlohmann::json cell = {{"offset", s.offset},
+                           {"known", s.known},
+                           {"unknown", s.unknown},
+                           {"top1", s.top1},
+                           {"accepted_right", s.accepted_right},
+                           {"false_accepts", s.false_accepts},
+                           {"wrong_instance", s.wrong_instance}};
+    if (hist) {
+      cell["hsv_top1"] = (*hist)[row].top1;
+      cell["hsv_oracle"] = (*hist)[row].accepted_at_zero_fa;
+    }
+    (*json)[key][variant].push_back(cell);
+  }
+}
+
 void PrintAccuracy(const AccuracyResult& r, const AccuracyOptions& o,
                    nlohmann::json* json) {
+  const ScoreModel& m = o.config.score;
   std::printf(
-      "\n## Accuracy (top-1 / accepted at zero false accepts), %d queries\n",
-      r.queries);
+      "\n## Accuracy at the configured decision, %d queries\n\nthreshold "
+      "%.3f; pair: bias %.3f, w_global %.3f, w_hue %.3f, w_inliers %.3f, "
+      "w_area %.3f; accept: bias %.3f, pair %.3f, margin %.3f, hue margin "
+      "%.3f, rival %.3f\n",
+      r.queries, o.config.accept_threshold, m.bias, m.w_global, m.w_hue,
+      m.w_inliers, m.w_area, m.accept_bias, m.accept_pair, m.accept_margin,
+      m.accept_hue_margin, m.accept_rival);
   for (Variant v : o.variants) {
-    std::printf("\n### %s\n\n| offset |", VariantName(v));
-    for (const char* m : kMethods) std::printf(" %s |", m);
-    std::printf(" iom @thr %.2f (accepted, false) |\n|---|",
-                o.config.accept_threshold);
-    for (size_t i = 0; i <= std::size(kMethods); ++i) std::printf("---|");
-    std::printf("\n");
-    std::map<std::string, std::vector<OffsetStats>> stats;
-    for (const char* m : kMethods) {
-      stats[m] =
-          Summarize(r.methods.at(m).outcomes.at(v), o.config.accept_threshold);
-    }
-    for (size_t row = 0; row < stats["iom"].size(); ++row) {
-      const int off = stats["iom"][row].offset;
-      std::printf(off < 0 ? "| all |" : "| ±%d° |", off);
-      for (const char* m : kMethods) {
-        const OffsetStats& s = stats[m][row];
-        std::printf(" %.2f / %.2f |", s.top1, s.accepted_at_zero_fa);
-        (*json)["accuracy"][VariantName(v)][m].push_back(
-            {{"offset", off},
-             {"known", s.known},
-             {"unknown", s.unknown},
-             {"top1", s.top1},
-             {"accepted_at_zero_fa", s.accepted_at_zero_fa},
-             {"accepted_at_threshold", s.accepted_at_threshold},
-             {"false_accepts_at_threshold", s.false_accepts_at_threshold}});
-      }
-      const OffsetStats& s = stats["iom"][row];
-      std::printf(" %.2f, %d |\n", s.accepted_at_threshold,
-                  s.false_accepts_at_threshold);
-    }
+    std::printf("\n### %s\n\n", VariantName(v));
+    const std::vector<OffsetStats> iom =
+        Summarize(r.methods.at("iom").outcomes.at(v));
+    const std::vector<OffsetStats> hist =
+        Summarize(r.methods.at("hsv-hist").outcomes.at(v));
+    PrintCells(iom, &hist, VariantName(v), "accuracy", json);
   }
 }
 
-double Fused(const Logistic& f, const PairSample& p) {
-  const double z =
-      f.bias + f.w_global * p.global + f.w_inliers * std::log1p(p.inliers);
-  return 1 / (1 + std::exp(-z));
-}
-
-// Fits the score model on every (query, registered object) pair, then
-// sweeps the accept threshold over the top-1 decisions it implies.
-void Calibrate(const AccuracyResult& r, const RecognizerConfig& c,
-               nlohmann::json* json) {
-  const Logistic fit = FitLogistic(r.pairs);
+void PrintModel(const Calibration& c) {
+  const ScoreModel& m = c.model;
   std::printf(
-      "\n## Calibration (%zu pairs)\n\nfitted: bias %.3f, w_global %.3f, "
-      "w_inliers %.3f (configured: %.3f, %.3f, %.3f)\n\n| threshold | "
-      "known accepted | false accepts | of queries |\n|---|---|---|---|\n",
-      r.pairs.size(), fit.bias, fit.w_global, fit.w_inliers, c.score.bias,
-      c.score.w_global, c.score.w_inliers);
-  std::map<int, std::pair<double, bool>> top;  // query -> (score, right)
-  std::map<int, bool> known;
-  for (const PairSample& p : r.pairs) {
-    const double s = Fused(fit, p);
-    known[p.query] = p.known;
-    auto it = top.find(p.query);
-    if (it == top.end() || s > it->second.first) top[p.query] = {s, p.same};
-  }
-  int n_known = 0;
-  for (const auto& [q, k] : known) n_known += k;
-  for (double t : {0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.95, 0.98, 0.99}) {
-    int accepted = 0, false_accepts = 0;
-    for (const auto& [q, st] : top) {
-      if (st.first < t) continue;
-      (st.second ? accepted : false_accepts) += 1;
+      "\nfitted on all objects (RecognizerConfig defaults):\n\n"
+      "    bias = %.3f; w_global = %.3f; w_hue = %.3f; w_inliers = %.3f;\n"
+      "    w_area = %.3f; accept_bias = %.3f; accept_pair = %.3f;\n"
+      "    accept_margin = %.3f; accept_hue_margin = %.3f;\n"
+      "    accept_rival = %.3f; verified_inliers = %d; colour_min = %.2f;\n"
+      "    colour_margin = %.2f; accept_threshold = %.3f;\n",
+      m.bias, m.w_global, m.w_hue, m.w_inliers, m.w_area, m.accept_bias,
+      m.accept_pair, m.accept_margin, m.accept_hue_margin, m.accept_rival,
+      m.verified_inliers, m.colour_min, m.colour_margin, c.threshold);
+}
+
+// Fits the decision on this run's frames with objects held out and prints
+// the model, its threshold and what it does on objects it never saw.
+void RunCalibration(const Coil& coil, const AccuracyOptions& o,
+                    nlohmann::json* json) {
+  const std::vector<QueryEvidence> ev = CollectEvidence(coil, o);
+  CalibrateOptions co;
+  co.start = o.config.score;
+  const Calibration c = Calibrate(ev, co);
+  for (const QueryEvidence& q : ev) {
+    nlohmann::json cands = nlohmann::json::array();
+    for (const Candidate& k : q.candidates) {
+      cands.push_back({k.instance_id, k.global_similarity, k.inliers,
+                       k.inlier_area, k.hue_similarity});
     }
-    std::printf("| %.2f | %.3f | %d | %zu |\n", t,
-                static_cast<double>(accepted) / std::max(1, n_known),
-                false_accepts, top.size());
-    (*json)["calibration"]["sweep"].push_back(
-        {{"threshold", t},
-         {"known_accepted", accepted},
-         {"false_accepts", false_accepts}});
+    (*json)["evidence"].push_back({{"variant", q.variant},
+                                   {"base", q.base},
+                                   {"object", q.object},
+                                   {"offset", q.offset},
+                                   {"candidates", cands}});
   }
-  (*json)["calibration"]["model"] = {{"bias", fit.bias},
-                                     {"w_global", fit.w_global},
-                                     {"w_inliers", fit.w_inliers}};
+  std::printf("\n## Calibration (%zu query frames, objects held out)\n",
+              ev.size());
+  PrintModel(c);
+  for (Variant v : o.variants) {
+    std::printf("\n### held out: %s\n\n", VariantName(v));
+    PrintCells(Summarize(c.held_out.at(static_cast<int>(v))), nullptr,
+               VariantName(v), "calibration_held_out", json);
+  }
+  const ScoreModel& m = c.model;
+  (*json)["calibration"]["model"] = {
+      {"bias", m.bias},
+      {"w_global", m.w_global},
+      {"w_inliers", m.w_inliers},
+      {"w_area", m.w_area},
+      {"accept_bias", m.accept_bias},
+      {"accept_pair", m.accept_pair},
+      {"accept_margin", m.accept_margin},
+      {"accept_hue_margin", m.accept_hue_margin},
+      {"w_hue", m.w_hue},
+      {"accept_rival", m.accept_rival},
+      {"accept_threshold", c.threshold}};
 }
 
 void PrintLatency(const std::vector<LatencyRow>& rows, nlohmann::json* json) {
@@ -144,9 +170,9 @@ int main(int argc, char** argv) {
   CLI::App app{"IOM recognition benchmark"};
   std::string data = std::string(IOM_SOURCE_DIR) + "/../shared/data/coil-dev";
   std::string out, local = "orb", onnx;
-  std::string variants = "clean,light,clutter,clutter+light";
+  std::string variants = "clean,light,clutter,inplace,views3";
   bool quick = false, calibrate = false, no_accuracy = false,
-       no_latency = false;
+       no_latency = false, legacy = false;
   int threads = 1, max_features = 0;
   app.add_option("--data", data, "COIL directory (objN__DEG.png)");
   app.add_option("--out", out, "write results as JSON here");
@@ -155,7 +181,11 @@ int main(int argc, char** argv) {
   app.add_option("--max-features", max_features, "local features per view");
   app.add_option("--onnx", onnx, "ONNX embedder model");
   app.add_option("--variants", variants, "comma-separated variants to run");
-  app.add_flag("--calibrate", calibrate, "fit the score model, print it");
+  app.add_flag("--calibrate", calibrate,
+               "fit the decision on these frames (objects held out), print "
+               "the model, its threshold and held-out figures");
+  app.add_flag("--legacy-model", legacy,
+               "the decision shipped until 2026-12-16 (for before/after)");
   app.add_flag("--no-accuracy", no_accuracy, "skip the accuracy part");
   app.add_flag("--no-latency", no_latency, "skip the latency part");
   app.add_option("--threads", threads, "OpenCV threads (default 1 = one core)");
@@ -170,6 +200,20 @@ int main(int argc, char** argv) {
   config.key.local_kind = ParseKind(local);
   if (max_features > 0) config.key.max_features = max_features;
   config.onnx_model_path = onnx;
+  if (legacy) {
+    // The fused score alone at 0.9, fitted on rendered views.
+    config.score = ScoreModel{.bias = -7.601,
+                              .w_global = 4.175,
+                              .w_inliers = 2.985,
+                              .w_area = 0.853,
+                              .accept_bias = 0,
+                              .accept_pair = 1,
+                              .accept_margin = 0,
+                              .accept_rival = 0,
+                              .verified_inliers = 0,
+                              .colour_min = 2.0};
+    config.accept_threshold = 0.9;
+  }
   if (auto r = Recognizer::Create(config); !r.ok()) {
     std::fprintf(stderr, "%s\n", r.status().ToString().c_str());
     return 2;
@@ -192,15 +236,18 @@ int main(int argc, char** argv) {
     if (!quick) ao.bases = {0, 90, 180, 270};
     ao.variants.clear();
     for (Variant v : {Variant::kClean, Variant::kLight, Variant::kClutter,
-                      Variant::kClutterLight}) {
+                      Variant::kClutterLight, Variant::kInPlace,
+                      Variant::kViews3}) {
       const std::string name = VariantName(v);
       if (("," + variants + ",").find("," + name + ",") != std::string::npos) {
         ao.variants.push_back(v);
       }
     }
-    const AccuracyResult r = RunAccuracy(coil, ao);
-    PrintAccuracy(r, ao, &json);
-    if (calibrate) Calibrate(r, config, &json);
+    if (calibrate) {
+      RunCalibration(coil, ao, &json);
+    } else {
+      PrintAccuracy(RunAccuracy(coil, ao), ao, &json);
+    }
   }
   if (!no_latency) {
     LatencyOptions lo;

@@ -8,8 +8,7 @@
 namespace iom::recog::bench {
 namespace {
 
-OffsetStats Stats(int offset, const std::vector<const QueryOutcome*>& qs,
-                  double threshold) {
+OffsetStats Stats(int offset, const std::vector<const QueryOutcome*>& qs) {
   OffsetStats s;
   s.offset = offset;
   double worst_false = -1;  // highest score that would be a false accept
@@ -20,9 +19,13 @@ OffsetStats Stats(int offset, const std::vector<const QueryOutcome*>& qs,
     if (right) s.top1 += 1;
     if (!right && q->top >= 0)
       worst_false = std::max(worst_false, q->top_score);
-    if (q->top_score >= threshold) {
-      if (right) s.accepted_at_threshold += 1;
-      if (!right && q->top >= 0) ++s.false_accepts_at_threshold;
+    if (!q->accepted) continue;
+    if (!q->known) {
+      ++s.false_accept_count;
+    } else if (q->accepted_id == q->truth) {
+      s.accepted_right += 1;
+    } else {
+      ++s.wrong_instance_count;
     }
   }
   for (const QueryOutcome* q : qs) {
@@ -33,15 +36,18 @@ OffsetStats Stats(int offset, const std::vector<const QueryOutcome*>& qs,
   if (s.known > 0) {
     s.top1 /= s.known;
     s.accepted_at_zero_fa /= s.known;
-    s.accepted_at_threshold /= s.known;
+    s.accepted_right /= s.known;
+    s.wrong_instance = static_cast<double>(s.wrong_instance_count) / s.known;
+  }
+  if (s.unknown > 0) {
+    s.false_accepts = static_cast<double>(s.false_accept_count) / s.unknown;
   }
   return s;
 }
 
 }  // namespace
 
-std::vector<OffsetStats> Summarize(const std::vector<QueryOutcome>& outcomes,
-                                   double threshold) {
+std::vector<OffsetStats> Summarize(const std::vector<QueryOutcome>& outcomes) {
   std::map<int, std::vector<const QueryOutcome*>> by_offset;
   std::vector<const QueryOutcome*> all;
   for (const QueryOutcome& q : outcomes) {
@@ -49,34 +55,39 @@ std::vector<OffsetStats> Summarize(const std::vector<QueryOutcome>& outcomes,
     all.push_back(&q);
   }
   std::vector<OffsetStats> out;
-  for (const auto& [offset, qs] : by_offset) {
-    out.push_back(Stats(offset, qs, threshold));
-  }
-  out.push_back(Stats(-1, all, threshold));
+  for (const auto& [offset, qs] : by_offset) out.push_back(Stats(offset, qs));
+  out.push_back(Stats(-1, all));
   return out;
 }
 
-Logistic FitLogistic(const std::vector<PairSample>& samples) {
+std::vector<double> FitLogistic(const std::vector<std::vector<double>>& x,
+                                const std::vector<bool>& y) {
+  if (x.empty()) return {};
+  const int d = static_cast<int>(x[0].size()) + 1;
   double pos = 0, neg = 0;
-  for (const PairSample& s : samples) (s.same ? pos : neg) += 1;
-  if (pos == 0 || neg == 0) return {};
-  const double wneg = pos / neg;
-  Eigen::Vector3d beta = Eigen::Vector3d::Zero();
-  for (int iter = 0; iter < 50; ++iter) {
-    Eigen::Vector3d grad = -1e-3 * beta;
-    Eigen::Matrix3d hess = -1e-3 * Eigen::Matrix3d::Identity();
-    for (const PairSample& s : samples) {
-      const Eigen::Vector3d x(1.0, s.global, std::log1p(s.inliers));
-      const double p = 1.0 / (1.0 + std::exp(-beta.dot(x)));
-      const double w = s.same ? 1.0 : wneg;
-      grad += w * ((s.same ? 1.0 : 0.0) - p) * x;
-      hess -= w * p * (1 - p) * x * x.transpose();
+  for (bool b : y) (b ? pos : neg) += 1;
+  if (pos == 0 || neg == 0) return std::vector<double>(d, 0.0);
+  const double wpos = 0.5 / pos, wneg = 0.5 / neg;
+  // A small ridge keeps separable folds finite.
+  constexpr double kRidge = 1e-4;
+  Eigen::VectorXd beta = Eigen::VectorXd::Zero(d);
+  for (int iter = 0; iter < 100; ++iter) {
+    Eigen::VectorXd grad = -kRidge * beta;
+    Eigen::MatrixXd hess = -kRidge * Eigen::MatrixXd::Identity(d, d);
+    for (size_t i = 0; i < x.size(); ++i) {
+      Eigen::VectorXd xi(d);
+      xi[0] = 1.0;
+      for (int j = 1; j < d; ++j) xi[j] = x[i][j - 1];
+      const double p = 1.0 / (1.0 + std::exp(-beta.dot(xi)));
+      const double w = y[i] ? wpos : wneg;
+      grad += w * ((y[i] ? 1.0 : 0.0) - p) * xi;
+      hess -= w * p * (1 - p) * xi * xi.transpose();
     }
-    const Eigen::Vector3d step = hess.ldlt().solve(grad);
+    const Eigen::VectorXd step = hess.ldlt().solve(grad);
     beta -= step;
-    if (step.norm() < 1e-8) break;
+    if (step.norm() < 1e-9) break;
   }
-  return {beta[0], beta[1], beta[2]};
+  return std::vector<double>(beta.data(), beta.data() + d);
 }
 
 double Percentile(std::vector<double> v, double p) {

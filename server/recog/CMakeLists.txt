@@ -3,7 +3,9 @@
 # headers use plain std types only.
 add_library(iom_recog
   cv_image.cc
+  decision.cc
   embedder.cc
+  evidence.cc
   features.cc
   vote_index.cc
   image.cc
@@ -39,6 +41,7 @@ endif()
 
 iom_test(recog_test
   SOURCES
+    test/decision_test.cc
     test/image_test.cc
     test/index_test.cc
     test/key_view_test.cc

@@ -8,7 +8,9 @@
 #include <unordered_map>
 
 #include "server/recog/cv_image.h"
+#include "server/recog/decision.h"
 #include "server/recog/embedder.h"
+#include "server/recog/evidence.h"
 #include "server/recog/features.h"
 #include "server/recog/index.h"
 #include "server/recog/key_view_policy.h"
@@ -52,12 +54,25 @@ std::string Fixed(double v) {
   return buf;
 }
 
+// Score (novelty and key-view choice) stays on the scale novelty_threshold
+// was set on (0.9999: about 90 shared inliers at similar colour), whatever
+// the recall decision's calibration: the pair model fitted on rendered
+// views before the decision was recalibrated on photographs.
+const ScoreModel& NoveltyScale() {
+  static const ScoreModel m{
+      .bias = -7.601, .w_global = 4.175, .w_hue = 0, .w_inliers = 2.985,
+      .w_area = 0.853};
+  return m;
+}
+
 Status CheckConfig(const RecognizerConfig& c) {
   if (c.shortlist_size < 1 || c.max_candidates < 1 ||
-      c.max_views_per_instance < 1) {
+      c.max_views_per_instance < 1 || c.max_verifications < 1 ||
+      c.max_frames < 1 || c.verify_after_decisive < 0) {
     return InvalidArgument(
-        "recognizer: shortlist_size, max_candidates and "
-        "max_views_per_instance must be >= 1");
+        "recognizer: shortlist_size, max_candidates, max_views_per_instance, "
+        "max_verifications and max_frames must be >= 1, "
+        "verify_after_decisive >= 0");
   }
   if (!(c.accept_threshold >= 0 && c.accept_threshold <= 1) ||
       !(c.embedding_weight >= 0 && c.embedding_weight <= 1)) {
@@ -91,6 +106,11 @@ class Recognizer::Impl {
     }
     verify_.ratio = c.match_ratio;
     verify_.reproj_threshold = c.reproj_threshold_px;
+    evidence_ = EvidenceConfig{.verify = verify_,
+                               .max_verifications = c.max_verifications,
+                               .decisive_inliers = c.decisive_inliers,
+                               .verify_after_decisive =
+                                   c.verify_after_decisive};
     if (embedder_ != nullptr) {
       embedding_index_ = std::make_unique<DescriptorIndex>(
           IndexConfig{.dim = embedder_->dim(),
@@ -103,7 +123,7 @@ class Recognizer::Impl {
                                   const PrepareOptions& options) const;
   Status AddView(int64_t instance_id, int64_t view_id, const KeyView& key);
   void RemoveInstance(int64_t instance_id);
-  Recognition Recognize(const KeyView& query) const;
+  Recognition Recognize(std::span<const KeyView> queries) const;
   bool IsNovelView(int64_t instance_id, const KeyView& key) const;
   StatusOr<KeyViewDecision> DecideKeyView(int64_t instance_id,
                                           const KeyView& key) const;
@@ -122,12 +142,14 @@ class Recognizer::Impl {
  private:
   Status CheckKeyFormat(const KeyView& key) const;
   std::vector<ViewPtr> Shortlist(const KeyView& query) const;
+  double Global(const KeyView& query, const KeyView& view) const;
   Candidate Score(const KeyView& query, const StoredView& view) const;
   void RemoveViewLocked(uint64_t handle);
 
   const RecognizerConfig config_;
   const std::unique_ptr<OnnxEmbedder> embedder_;
   VerifyConfig verify_;
+  EvidenceConfig evidence_;
 
   mutable std::shared_mutex mu_;
   // Guarded by mu_. Views are addressed by an internal handle, the label in
@@ -226,82 +248,99 @@ void Recognizer::Impl::RemoveInstance(int64_t instance_id) {
   for (uint64_t h : handles) RemoveViewLocked(h);
 }
 
+// The colour list, the embedding list and the shared-feature list,
+// interleaved so that a verification budget spent in order samples each
+// list's most promising views first; duplicates dropped.
 std::vector<ViewPtr> Recognizer::Impl::Shortlist(const KeyView& query) const {
   std::shared_lock lock(mu_);
   const size_t k = static_cast<size_t>(config_.shortlist_size);
-  std::vector<Neighbour> hits = global_index_.Search(query.global, k);
+  std::vector<std::vector<uint64_t>> lists(1);
+  for (const Neighbour& n : global_index_.Search(query.global, k)) {
+    lists[0].push_back(n.label);
+  }
   if (embedding_index_ != nullptr && !query.embedding.empty()) {
     // The CNN and the colour descriptor fail differently: verify both lists.
+    lists.emplace_back();
     for (const Neighbour& n : embedding_index_->Search(query.embedding, k)) {
-      hits.push_back(n);
+      lists.back().push_back(n.label);
     }
   }
   if (vote_index_ != nullptr && !query.keypoints.empty()) {
-    for (uint64_t label : vote_index_->Search(query.descriptors.data(),
-                                              query.keypoints.size(), k)) {
-      hits.push_back(Neighbour{label, 0.0f});
-    }
+    lists.push_back(vote_index_->Search(query.descriptors.data(),
+                                        query.keypoints.size(), k));
   }
   std::vector<ViewPtr> out;
-  out.reserve(hits.size());
-  for (const Neighbour& n : hits) {
-    auto it = views_.find(n.label);
-    if (it == views_.end()) continue;
-    if (std::find(out.begin(), out.end(), it->second) == out.end()) {
-      out.push_back(it->second);
+  for (size_t rank = 0; rank < k; ++rank) {
+    for (const std::vector<uint64_t>& list : lists) {
+      if (rank >= list.size()) continue;
+      auto it = views_.find(list[rank]);
+      if (it == views_.end()) continue;
+      if (std::find(out.begin(), out.end(), it->second) == out.end()) {
+        out.push_back(it->second);
+      }
     }
   }
   return out;
 }
 
-Candidate Recognizer::Impl::Score(const KeyView& query,
-                                  const StoredView& view) const {
-  double g = Intersection(query.global, view.key.global);
-  if (embedder_ != nullptr && query.embedder_id == view.key.embedder_id) {
+double Recognizer::Impl::Global(const KeyView& query,
+                                const KeyView& view) const {
+  double g = Intersection(query.global, view.global);
+  if (embedder_ != nullptr && query.embedder_id == view.embedder_id) {
     g = (1 - config_.embedding_weight) * g +
-        config_.embedding_weight * Dot(query.embedding, view.key.embedding);
+        config_.embedding_weight * Dot(query.embedding, view.embedding);
   }
-  const LocalMatch m = VerifyLocal(query, view.key, verify_);
-  const ScoreModel& s = config_.score;
-  const double z = s.bias + s.w_global * g +
-                   s.w_inliers * std::log1p(m.inliers) +
-                   s.w_area * std::log(m.inlier_area + s.area_floor);
-  return Candidate{view.instance_id, 1.0 / (1.0 + std::exp(-z)), g, m.inliers,
-                   m.inlier_area};
+  return g;
 }
 
-Recognition Recognizer::Impl::Recognize(const KeyView& query) const {
+Candidate Recognizer::Impl::Score(const KeyView& query,
+                                  const StoredView& view) const {
+  const LocalMatch m = VerifyLocal(query, view.key, verify_);
+  Candidate c{view.instance_id, 0, Global(query, view.key), m.inliers,
+              m.inlier_area};
+  c.score = 1.0 / (1.0 + std::exp(-PairLogit(NoveltyScale(), c)));
+  return c;
+}
+
+Recognition Recognizer::Impl::Recognize(
+    std::span<const KeyView> queries) const {
   Recognition r;
-  const std::vector<ViewPtr> shortlist = Shortlist(query);
-  if (shortlist.empty()) {
+  if (queries.size() > static_cast<size_t>(config_.max_frames)) {
+    queries = queries.first(config_.max_frames);
+  }
+  // Shortlisted views stay alive through these pointers while verification
+  // runs unlocked.
+  std::vector<std::vector<ViewPtr>> held;
+  std::vector<std::vector<ViewRef>> lists;
+  for (const KeyView& q : queries) {
+    held.push_back(Shortlist(q));
+    lists.emplace_back();
+    for (const ViewPtr& v : held.back()) {
+      lists.back().push_back(ViewRef{v->instance_id, &v->key});
+    }
+  }
+  r.candidates = GatherEvidence(
+      queries, lists,
+      [this](const KeyView& q, const KeyView& v) { return Global(q, v); },
+      evidence_);
+  if (r.candidates.empty()) {
     r.reason = "no stored key views";
     return r;
   }
-  std::unordered_map<int64_t, Candidate> best;
-  for (const ViewPtr& view : shortlist) {
-    const Candidate c = Score(query, *view);
-    auto [it, inserted] = best.try_emplace(c.instance_id, c);
-    if (!inserted && c.score > it->second.score) it->second = c;
-  }
-  for (const auto& [id, c] : best) r.candidates.push_back(c);
-  std::sort(r.candidates.begin(), r.candidates.end(),
-            [](const Candidate& a, const Candidate& b) {
-              return a.score != b.score ? a.score > b.score
-                                        : a.instance_id < b.instance_id;
-            });
+  r.confidence = DecideBest(config_.score, &r.candidates);
+  r.hit = Accept(config_.score, r.candidates, r.confidence,
+                 config_.accept_threshold);
   if (r.candidates.size() > static_cast<size_t>(config_.max_candidates)) {
     r.candidates.resize(config_.max_candidates);
   }
   const Candidate& top = r.candidates.front();
-  r.confidence = top.score;
-  r.hit = top.score >= config_.accept_threshold;
   if (r.hit) r.instance_id = top.instance_id;
   r.reason = std::string(r.hit ? "hit" : "miss") + ": best instance " +
-             std::to_string(top.instance_id) + " scored " + Fixed(top.score) +
-             (r.hit ? " >= " : " < ") + "threshold " +
-             Fixed(config_.accept_threshold) + " (global " +
+             std::to_string(top.instance_id) + " confidence " +
+             Fixed(r.confidence) + " (threshold " +
+             Fixed(config_.accept_threshold) + "; global " +
              Fixed(top.global_similarity) + ", " + std::to_string(top.inliers) +
-             " inliers)";
+             " inliers, " + std::to_string(queries.size()) + " frame(s))";
   return r;
 }
 
@@ -392,7 +431,10 @@ void Recognizer::RemoveInstance(int64_t instance_id) {
   impl_->RemoveInstance(instance_id);
 }
 Recognition Recognizer::Recognize(const KeyView& query) const {
-  return impl_->Recognize(query);
+  return impl_->Recognize(std::span<const KeyView>(&query, 1));
+}
+Recognition Recognizer::Recognize(std::span<const KeyView> queries) const {
+  return impl_->Recognize(queries);
 }
 bool Recognizer::IsNovelView(int64_t instance_id, const KeyView& key) const {
   return impl_->IsNovelView(instance_id, key);

@@ -31,6 +31,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -41,20 +42,50 @@
 
 namespace iom::recog {
 
-// Logistic fusion of global similarity, verified inliers and their area.
-// Defaults: maximum-likelihood fit on (query, registered instance) pairs of
-// rendered instances of every catalog task, which look like a robot's view
-// (iom-sim-recog-bench --calibrate; docs/recognition.md has the COIL figures
-// of the same model).
+// The decision (server/recog/decision.h):
+//  - pair score of one instance, used to rank: u = bias + w_global*g +
+//    w_hue*h + w_inliers*ln(1+n) + w_area*ln(a + area_floor), g the colour
+//    intersection, h the hue-marginal intersection (tolerates lighting), n
+//    the verified inliers, a their area;
+//  - confidence that the best instance is the query's: sigma(accept_bias +
+//    accept_pair*u1 + accept_margin*(g1 - g2) + accept_hue_margin*(h1 - h2)
+//    + accept_rival*ln(1+n2)), judged against the runner-up instance 2
+//    (g2, h2 at least runner_up_floor), so the same colour is weaker
+//    evidence in a crowded part of the store;
+//  - and two rules (below) that accept on one kind of evidence alone.
+// Defaults: maximum-likelihood fits on COIL photographs
+// (../shared/data/coil-dev), threshold chosen with objects held out
+// (iom-recog-bench --calibrate; docs/recognition.md).
 struct ScoreModel {
-  double bias = -7.601;
-  double w_global = 4.175;
-  double w_inliers = 2.985;
+  double bias = -0.427;
+  double w_global = 4.084;
+  double w_hue = 3.623;
+  double w_inliers = 1.259;
   // Inliers confined to a small patch (a keypad, a logo, floor tiles many
   // objects share) are weaker evidence: the term is ln(area + area_floor)
   // with area the inliers' bounding box over the frame.
-  double w_area = 0.853;
+  double w_area = 0.814;
   double area_floor = 0.005;
+  double accept_bias = -1.780;
+  double accept_pair = 1.021;
+  double accept_margin = 2.098;
+  double accept_hue_margin = -0.492;
+  double accept_rival = 0.002;
+  // Colour similarity of an unrelated object (median over unrelated COIL
+  // pairs): the runner-up when the store holds fewer than two instances.
+  double runner_up_floor = 0.3;
+  // Besides confidence >= accept_threshold, two kinds of evidence are
+  // decisive on their own (a hit when either holds):
+  //  - verified: the best instance has at least verified_inliers inliers
+  //    and the runner-up fewer than half as many (a look-alike that
+  //    verifies as well is not told apart);
+  //  - appearance, for small, weakly textured or turned objects that never
+  //    verify: colour g1 >= colour_min, g1 - g2 >= colour_margin over the
+  //    runner-up instance, and no other instance verified.
+  // 0 disables a rule (verified_inliers) / colour_min > 1 disables it.
+  int verified_inliers = 15;
+  double colour_min = 0.85;
+  double colour_margin = 0.05;
 };
 
 // Whether Prepare looks for a QR code (an explicit key a robot operator may
@@ -88,12 +119,20 @@ struct RecognizerConfig {
   KeyConfig key;
   ImageLimits limits;
   ScoreModel score;
-  // Hit when the best fused score reaches this. Calibrated as the lowest
-  // threshold with zero false accepts on the development set: an unknown
-  // object recalled as a known one costs more than a miss. Lower it to
-  // trade false accepts for recall (the sweep in docs/recognition.md).
-  double accept_threshold = 0.9;
-  int shortlist_size = 16;  // stored views verified per query
+  // Hit when the confidence of the best instance reaches this: the single
+  // source of the default (the daemon's --accept-threshold and the memory
+  // layer take it from here). Chosen with objects held out so that at most
+  // 1% of unknown queries are accepted (docs/recognition.md).
+  double accept_threshold = 0.95;
+  int shortlist_size = 16;  // per list (colour, shared features)
+  // Verification budget of one recall over all its frames (~1.1 ms each):
+  // bounds p99. Once one verification is decisive (decisive_inliers
+  // inliers), only verify_after_decisive more are run, for look-alikes.
+  int max_verifications = 32;
+  int decisive_inliers = 40;
+  int verify_after_decisive = 3;
+  // Frames fused in one recall; more are ignored.
+  int max_frames = 8;
   int max_candidates = 5;   // runners-up reported
   size_t hnsw_min_views = 50'000;
   // IsNovelView: at most this many key views per instance, and a view whose
@@ -162,6 +201,8 @@ struct Candidate {
   double global_similarity = 0;
   int inliers = 0;
   double inlier_area = 0;  // share of the frame the inliers span
+  // Lighting-tolerant colour similarity (chromatic hue marginals).
+  double hue_similarity = 0;
 };
 
 struct Recognition {
@@ -198,6 +239,10 @@ class Recognizer {
   void RemoveInstance(int64_t instance_id);
 
   Recognition Recognize(const KeyView& query) const;
+  // A recall from several frames of one approach (up to max_frames): the
+  // evidence is fused per instance (mean colour similarity over the frames,
+  // the best verification of any frame) before the decision.
+  Recognition Recognize(std::span<const KeyView> queries) const;
   // True when the instance has fewer than max_views_per_instance views and
   // none of them is as similar as novelty_threshold to `key`. Superseded
   // by DecideKeyView, which also replaces views at the cap.
