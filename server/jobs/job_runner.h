@@ -49,7 +49,7 @@ struct JobRunnerOptions {
   // Only jobs of these kinds are claimed and, at Start, requeued; empty:
   // every kind. Runners with disjoint kinds share one queue, so a slow kind
   // (VLM distillation) does not hold up a fast one (key views).
-  std::vector<std::string> kinds;
+  std::vector<std::string> kinds = {};
 };
 
 class JobRunner {

@@ -263,6 +263,41 @@ TEST_F(StoreLogTest, JobsAreClaimedWhenDueInOrder) {
   }));
 }
 
+TEST_F(StoreLogTest, JobsAreClaimedByKindAndKeepTheirProgress) {
+  int64_t e1 = Insert(MakeEncounter("door"));
+  const int64_t now = clock_.NowMs();
+  int64_t distill = 0, views = 0;
+  ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(distill, txn.EnqueueJob("distill", e1, now - 5));
+    IOM_ASSIGN_OR_RETURN(views, txn.EnqueueJob("key_views", e1, now));
+    return Status::Ok();
+  }));
+  ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(std::optional<JobRecord> job,
+                         txn.ClaimNextJob(now, {"key_views"}));
+    EXPECT_EQ(job->id, views);
+    EXPECT_EQ(job->progress, 0);
+    IOM_RETURN_IF_ERROR(txn.SetJobProgress(views, 4));
+    EXPECT_FALSE(txn.ClaimNextJob(now, {"key_views"})->has_value());
+    // Another kind's runner restarting leaves this one's job running.
+    IOM_ASSIGN_OR_RETURN(int64_t requeued, txn.RequeueRunningJobs({"distill"}));
+    EXPECT_EQ(requeued, 0);
+    IOM_ASSIGN_OR_RETURN(requeued, txn.RequeueRunningJobs({"key_views"}));
+    EXPECT_EQ(requeued, 1);
+    return Status::Ok();
+  }));
+  EXPECT_OK(store_->Read([&](ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(JobRecord job, txn.GetJob(views));
+    EXPECT_EQ(job.progress, 4);
+    EXPECT_EQ(job.state, JobState::kQueued);
+    IOM_ASSIGN_OR_RETURN(auto found, txn.FindJobForEncounter(e1, "distill"));
+    EXPECT_EQ(found->id, distill);
+    IOM_ASSIGN_OR_RETURN(found, txn.FindJobForEncounter(e1));
+    EXPECT_EQ(found->id, views);
+    return Status::Ok();
+  }));
+}
+
 TEST_F(StoreLogTest, JobsRescheduleFinishAndRequeue) {
   int64_t e = Insert(MakeEncounter("door"));
   const int64_t now = clock_.NowMs();

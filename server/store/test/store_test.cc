@@ -171,6 +171,28 @@ TEST_F(StoreTest, KeyViewsRoundTrip) {
   }));
 }
 
+TEST_F(StoreTest, ReplaceKeyViewKeepsItsIdAndInstance) {
+  int64_t a = NewInstance();
+  int64_t v = 0;
+  ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(v, txn.AddKeyView(a, "old", "jpeg-old", 5, 0));
+    IOM_RETURN_IF_ERROR(txn.ReplaceKeyView(v, "new", "jpeg-new", 9, 3));
+    EXPECT_EQ(txn.ReplaceKeyView(v + 7, "x", "", 1, 1).code(),
+              StatusCode::kNotFound);
+    return Status::Ok();
+  }));
+  EXPECT_OK(store_->Read([&](ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(std::vector<KeyViewRecord> views, txn.ListKeyViews(a));
+    EXPECT_EQ(views.size(), 1u);
+    EXPECT_EQ(views[0].id, v);
+    EXPECT_EQ(views[0].descriptor, "new");
+    EXPECT_EQ(views[0].encounter_id, 9);
+    EXPECT_EQ(views[0].frame_index, 3);
+    EXPECT_EQ(*txn.GetKeyViewJpeg(v), "jpeg-new");
+    return Status::Ok();
+  }));
+}
+
 TEST_F(StoreTest, ForEachKeyViewStopsOnError) {
   int64_t a = NewInstance();
   ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
