@@ -151,6 +151,18 @@ TEST(PrepareDecodeTest, LargeFramesAreDecodedAtAReduction) {
   EXPECT_EQ(p->trace.decode_scale, 2);  // 960 px still >= the 640-px key
   EXPECT_EQ(p->info.width, 1920);
   EXPECT_EQ(p->key.width, 640);
+  // PNG has no scaled decode: OpenCV decodes in full and resizes.
+  auto png = rec->Prepare(Encode(big, ".png"), o);
+  ASSERT_TRUE(png.ok()) << png.status().ToString();
+  EXPECT_EQ(png->trace.decode_scale, 2);
+  EXPECT_EQ(png->key.width, 640);
+  // Odd sizes: libjpeg rounds the reduced size up.
+  cv::Mat odd;
+  cv::resize(big, odd, cv::Size(1281, 721));
+  auto rounded = rec->Prepare(Encode(odd, ".jpg"), o);
+  ASSERT_TRUE(rounded.ok()) << rounded.status().ToString();
+  EXPECT_EQ(rounded->trace.decode_scale, 2);
+  EXPECT_EQ(rounded->info.width, 1281);
   // A small box needs every pixel.
   o.region = Region{.box = RegionBox{800, 400, 300, 200}};
   auto boxed = rec->Prepare(jpeg, o);
