@@ -5,8 +5,10 @@
 // slow headers, and bodies that are valid HTTP but hostile JSON, images or
 // ids. docs/security.md lists them with the answers.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <thread>
@@ -380,6 +382,15 @@ std::vector<Row> Rows() {
 
 class HostileRequestTest : public DaemonTest {
  protected:
+  // iomd's resident set (its own /metrics gauge), in MiB; -1 if absent.
+  double RssMib() {
+    const std::string text = Send("GET", "/metrics").raw;
+    const std::string name = "iom_process_resident_memory_bytes ";
+    const size_t at = text.find("\n" + name);
+    if (at == std::string::npos) return -1;
+    return std::atof(text.c_str() + at + 1 + name.size()) / (1 << 20);
+  }
+
   // The daemon still serves a normal client: probe, read and a recall.
   void ExpectServing(const std::string& after) {
     Reply health = Send("GET", "/healthz");
@@ -402,6 +413,7 @@ TEST_F(HostileRequestTest, EveryRowIsRefusedAndTheDaemonKeepsServing) {
           .status,
       201);
   const std::vector<Row> rows = Rows();
+  const double rss_before = RssMib();
   std::string report;
   for (const Row& row : rows) {
     SCOPED_TRACE(row.what);
@@ -447,13 +459,22 @@ TEST_F(HostileRequestTest, EveryRowIsRefusedAndTheDaemonKeepsServing) {
   Reply list = Send("GET", "/v1/instances");
   EXPECT_EQ(list.body["data"].size(), 1u) << list.raw;
   std::printf("hostile requests: %zu rows\n%s", rows.size(), report.c_str());
+  // Reported, not asserted (sanitizer allocators keep what they freed):
+  // the idle trim (server_options.h) returns what the rows freed.
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  std::printf("hostile requests: iomd RSS %.0f MiB before, %.0f MiB after\n",
+              rss_before, RssMib());
 }
 
-// Slowloris with more trickling connections than worker threads: the
-// others wait, but only until the header deadline frees the workers.
-TEST_F(HostileRequestTest,
-       MoreSlowClientsThanWorkersDelayOthersOnlyUntilTheHeaderDeadline) {
-  StartDaemon({"--header-timeout-ms", "2000", "--worker-threads", "4"});
+// Slowloris with more trickling connections than worker threads: heads
+// are read by the event loop, so the others are answered while every slow
+// head is still under way (each takes its full header deadline).
+TEST_F(HostileRequestTest, MoreSlowClientsThanWorkersDoNotDelayOthers) {
+  // The slow clients and the test's client share 127.0.0.1: room for
+  // all nine heads under the per-address cap.
+  StartDaemon({"--header-timeout-ms", "5000", "--worker-threads", "4",
+               "--max-pending-heads-per-address", "16"});
+  std::atomic<int> slow_finished{0};
   std::vector<std::thread> slow;
   for (int i = 0; i < 8; ++i) {
     slow.emplace_back([&] {
@@ -462,22 +483,65 @@ TEST_F(HostileRequestTest,
         bytes.emplace_back(1, c);
       }
       RawExchange(daemon_->port(), bytes, std::chrono::milliseconds(700),
-                  std::chrono::seconds(5));
+                  std::chrono::seconds(10));
+      ++slow_finished;
     });
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const auto t0 = std::chrono::steady_clock::now();
   Reply r = Send("GET", "/v1/tasks");
-  const double waited =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-          .count();
+  const int finished_before = slow_finished.load();
   for (std::thread& t : slow) t.join();
   EXPECT_EQ(r.status, 200);
-  // Two header deadlines at most (8 slow clients on 4 workers), plus slack.
-  EXPECT_LT(waited, 2 * 2.0 + 6.0);
-  std::printf(
-      "slowloris: 8 slow clients on 4 workers delayed a request %.2fs\n",
-      waited);
+  // Answered while all 8 slow heads (5 s deadline each) were still open.
+  EXPECT_EQ(finished_before, 0);
+}
+
+// The per-address caps through iomd's flags: one host's excess slow heads
+// get the canned 503, another host is served.
+TEST_F(HostileRequestTest, OneHostsSlowHeadsAreCappedPerAddress) {
+  StartDaemon({"--max-pending-heads-per-address", "4"});
+  std::vector<int> held;
+  for (int i = 0; i < 4; ++i) {
+    held.push_back(ConnectFrom("127.0.0.2", daemon_->port()));
+    ASSERT_GE(held.back(), 0);
+    ASSERT_TRUE(SendAll(held.back(), "GET /healthz HTTP/1.1\r\n"));
+  }
+  std::string refused;
+  for (int i = 0; i < 100 && FirstStatusOf(refused) != 503; ++i) {
+    const int fd = ConnectFrom("127.0.0.2", daemon_->port());
+    refused = ReadSome(fd);
+    ::close(fd);
+  }
+  EXPECT_EQ(FirstStatusOf(refused), 503) << refused;
+  EXPECT_NE(refused.find("Retry-After:"), std::string::npos) << refused;
+  EXPECT_EQ(Send("GET", "/v1/tasks").status, 200);  // from 127.0.0.1
+  for (int fd : held) ::close(fd);
+}
+
+// --trusted-proxies: the forwarded address is the client only from the
+// proxy; the same header from anyone else is ignored.
+TEST_F(HostileRequestTest, ForwardedForIsBelievedOnlyFromTrustedProxies) {
+  StartDaemon({"--trusted-proxies", "127.0.0.3", "--max-connections-per-address",
+               "1"});
+  const std::string get =
+      "GET /v1/tasks HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: 10.0.0.1\r\n\r\n";
+  // From the proxy: two connections at once despite the cap of 1 (two
+  // clients; the same client twice at once would be over its cap).
+  const int p1 = ConnectFrom("127.0.0.3", daemon_->port());
+  const int p2 = ConnectFrom("127.0.0.3", daemon_->port());
+  std::string other = get;
+  other.replace(other.find("10.0.0.1"), 8, "10.0.0.2");
+  ASSERT_TRUE(SendAll(p1, get) && SendAll(p2, other));
+  EXPECT_EQ(FirstStatusOf(ReadSome(p1)), 200);
+  EXPECT_EQ(FirstStatusOf(ReadSome(p2)), 200);
+  // From another host: the header does not lift the cap off its address.
+  const int u1 = ConnectFrom("127.0.0.4", daemon_->port());
+  ASSERT_TRUE(SendAll(u1, get));
+  EXPECT_EQ(FirstStatusOf(ReadSome(u1)), 200);
+  const int u2 = ConnectFrom("127.0.0.4", daemon_->port());
+  ASSERT_TRUE(SendAll(u2, get));
+  EXPECT_EQ(FirstStatusOf(ReadSome(u2)), 503);
+  for (int fd : {p1, p2, u1, u2}) ::close(fd);
 }
 
 }  // namespace

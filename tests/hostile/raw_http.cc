@@ -99,4 +99,44 @@ RawReply RawExchange(int port, const std::vector<std::string>& chunks,
   return out;
 }
 
+int ConnectFrom(const std::string& from, int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in src{}, dst{};
+  src.sin_family = dst.sin_family = AF_INET;
+  inet_pton(AF_INET, from.c_str(), &src.sin_addr);
+  inet_pton(AF_INET, "127.0.0.1", &dst.sin_addr);
+  dst.sin_port = htons(static_cast<uint16_t>(port));
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&src), sizeof(src)) ||
+      ::connect(fd, reinterpret_cast<sockaddr*>(&dst), sizeof(dst))) {
+    if (fd >= 0) ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+bool SendAll(int fd, const std::string& data) {
+  return fd >= 0 && ::send(fd, data.data(), data.size(), MSG_NOSIGNAL) ==
+                        static_cast<ssize_t>(data.size());
+}
+
+std::string ReadSome(int fd) {
+  std::string out;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (fd >= 0 && !OneResponse(out) &&
+         std::chrono::steady_clock::now() < end) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    char buf[4096];
+    const ssize_t n = ::recv(fd, buf, sizeof(buf), 0);
+    if (n <= 0) break;
+    out.append(buf, static_cast<size_t>(n));
+  }
+  return out;
+}
+
+int FirstStatusOf(const std::string& raw) {
+  if (raw.rfind("HTTP/1.1 ", 0) != 0 || raw.size() < 12) return 0;
+  return std::atoi(raw.substr(9, 3).c_str());
+}
+
 }  // namespace iom::testing

@@ -27,6 +27,16 @@ inline RawReply RawExchange(int port, const std::string& request) {
   return RawExchange(port, std::vector<std::string>{request});
 }
 
+// A blocking loopback connection from source address `from` (127.0.0.x,
+// to act as another host); -1 on failure.
+int ConnectFrom(const std::string& from, int port);
+bool SendAll(int fd, const std::string& data);
+// What arrives within 10 s, until the first response looks complete (its
+// JSON body closed) or the peer closes.
+std::string ReadSome(int fd);
+// The status code of the first response in `raw`, or 0.
+int FirstStatusOf(const std::string& raw);
+
 }  // namespace iom::testing
 
 #endif  // IOM_TESTS_HOSTILE_RAW_HTTP_H_
