@@ -227,6 +227,13 @@ ParsedCommandLine ParseCommandLine(int argc, char** argv) {
   AddMemoryOptions(app, c);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::ConfigError& e) {
+    // CLI11 words an unknown key "INI was not able to parse KEY".
+    parsed.exit_code = 2;
+    parsed.output = std::string("config file: ") + e.what() +
+                    " (keys are the long options without --, e.g. "
+                    "max-body-mb)\n";
+    return parsed;
   } catch (const CLI::ParseError& e) {
     std::ostringstream out, err;
     parsed.exit_code = app.exit(e, out, err);

@@ -140,6 +140,7 @@ TEST_F(ConfigPrecedenceTest, UnknownFileKeyIsAnError) {
   ASSERT_TRUE(p.exit_code);
   EXPECT_NE(*p.exit_code, 0);
   EXPECT_NE(p.output.find("max_body_mb"), std::string::npos) << p.output;
+  EXPECT_NE(p.output.find("max-body-mb"), std::string::npos) << p.output;
 }
 
 TEST_F(ConfigPrecedenceTest, TheLastOfARepeatedFlagWins) {
