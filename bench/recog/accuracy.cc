@@ -72,6 +72,13 @@ Frame MakePrepared(const Recognizer& rec, const cv::Mat& image, Variant v,
   Frame f;
   PrepareOptions options;
   options.key_view_jpeg = false;
+  if (v == Variant::kClutterRegion) {
+    // The box a detector would give: where the object was pasted.
+    cv::Rect box;
+    PasteOnClutter(image, cv::Size(320, 240), view_seed, &box);
+    options.region = Region{.box = RegionBox{box.x, box.y, box.width,
+                                             box.height}};
+  }
   StatusOr<PreparedImage> p = rec.Prepare(bytes, options);
   if (p.ok()) f.key = std::move(p->key);
   if (!p.ok())

@@ -127,6 +127,8 @@ const char* VariantName(Variant v) {
       return "inplace";
     case Variant::kViews3:
       return "views3";
+    case Variant::kClutterRegion:
+      return "clutter+region";
   }
   return "?";
 }
@@ -167,7 +169,8 @@ cv::Mat ClutterScene(cv::Size size, uint64_t seed) {
   return img;
 }
 
-cv::Mat PasteOnClutter(const cv::Mat& object, cv::Size size, uint64_t seed) {
+cv::Mat PasteOnClutter(const cv::Mat& object, cv::Size size, uint64_t seed,
+                       cv::Rect* box) {
   cv::RNG rng(Mix(seed ^ 0x5DEECE66Dull));
   cv::Mat scene = ClutterScene(size, seed);
   const double scale = rng.uniform(0.8, 1.3);
@@ -179,6 +182,7 @@ cv::Mat PasteOnClutter(const cv::Mat& object, cv::Size size, uint64_t seed) {
   const int x = rng.uniform(0, scene.cols - obj.cols + 1);
   const int y = rng.uniform(0, scene.rows - obj.rows + 1);
   cv::Mat roi = scene(cv::Rect(x, y, obj.cols, obj.rows));
+  if (box != nullptr) *box = cv::Rect(x, y, obj.cols, obj.rows);
   for (int r = 0; r < obj.rows; ++r) {
     for (int c = 0; c < obj.cols; ++c) {
       const float a = mask.at<uchar>(r, c) / 255.0f;
@@ -243,6 +247,7 @@ std::string MakeInPlaceFrame(const cv::Mat& object, uint64_t scene_seed,
 std::string MakeFrame(const cv::Mat& object, Variant v, uint64_t seed,
                       cv::Size scene_size) {
   if (v == Variant::kInPlace) return MakeInPlaceFrame(object, seed, seed);
+  if (v == Variant::kClutterRegion) v = Variant::kClutter;
   cv::Mat img = object;
   if (v == Variant::kClutter || v == Variant::kClutterLight) {
     img = PasteOnClutter(object, cv::Size(320, 240), seed);

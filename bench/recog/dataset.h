@@ -16,6 +16,8 @@
 //            viewpoint (small random shift, scale and roll of the whole
 //            frame); unknown objects stand on scenes never registered
 //   views3   clean, but 3 views per object registered, 120° apart
+//   clutter+region  clutter, with the object's box given to Prepare (as a
+//            robot's detector would give it)
 // Everything is generated from a fixed seed.
 #ifndef IOM_BENCH_RECOG_DATASET_H_
 #define IOM_BENCH_RECOG_DATASET_H_
@@ -34,7 +36,8 @@ enum class Variant {
   kClutter,
   kClutterLight,
   kInPlace,
-  kViews3
+  kViews3,
+  kClutterRegion
 };
 const char* VariantName(Variant v);
 
@@ -49,7 +52,9 @@ cv::Mat ClutterScene(cv::Size size, uint64_t seed);
 
 // `object` (COIL, black background) pasted onto a fresh scene of `size` at
 // a random scale in [0.8, 1.3] and a random position.
-cv::Mat PasteOnClutter(const cv::Mat& object, cv::Size size, uint64_t seed);
+// `box` (optional) gets where the object went.
+cv::Mat PasteOnClutter(const cv::Mat& object, cv::Size size, uint64_t seed,
+                       cv::Rect* box = nullptr);
 
 // Random brightness, contrast and gamma change.
 cv::Mat ChangeLighting(const cv::Mat& image, uint64_t seed);

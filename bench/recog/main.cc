@@ -170,7 +170,7 @@ int main(int argc, char** argv) {
   CLI::App app{"IOM recognition benchmark"};
   std::string data = std::string(IOM_SOURCE_DIR) + "/../shared/data/coil-dev";
   std::string out, local = "orb", onnx;
-  std::string variants = "clean,light,clutter,inplace,views3";
+  std::string variants = "clean,light,clutter,inplace,views3,clutter+region";
   bool quick = false, calibrate = false, no_accuracy = false,
        no_latency = false, legacy = false;
   int threads = 1, max_features = 0;
@@ -237,7 +237,7 @@ int main(int argc, char** argv) {
     ao.variants.clear();
     for (Variant v : {Variant::kClean, Variant::kLight, Variant::kClutter,
                       Variant::kClutterLight, Variant::kInPlace,
-                      Variant::kViews3}) {
+                      Variant::kViews3, Variant::kClutterRegion}) {
       const std::string name = VariantName(v);
       if (("," + variants + ",").find("," + name + ",") != std::string::npos) {
         ao.variants.push_back(v);
