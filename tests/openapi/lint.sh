@@ -22,6 +22,7 @@ for tool in node npm; do
 done
 
 mkdir -p "$cache"
+cache=$(cd "$cache" && pwd)
 redocly=$cache/node_modules/.bin/redocly
 if [ ! -x "$redocly" ] ||
    ! cmp -s "$here/package-lock.json" "$cache/package-lock.json"; then
