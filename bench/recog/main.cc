@@ -204,11 +204,13 @@ int main(int argc, char** argv) {
     // The fused score alone at 0.9, fitted on rendered views.
     config.score = ScoreModel{.bias = -7.601,
                               .w_global = 4.175,
+                              .w_hue = 0,
                               .w_inliers = 2.985,
                               .w_area = 0.853,
                               .accept_bias = 0,
                               .accept_pair = 1,
                               .accept_margin = 0,
+                              .accept_hue_margin = 0,
                               .accept_rival = 0,
                               .verified_inliers = 0,
                               .colour_min = 2.0};
