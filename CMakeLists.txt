@@ -39,7 +39,8 @@ option(IOM_BUILD_TESTS "Build the tests" ON)
 option(IOM_BUILD_BENCH "Build the benchmarks" ON)
 option(IOM_BUILD_FUZZ "Build libFuzzer harnesses (needs clang)" OFF)
 
-# Every executable lands in build/bin (DESIGN.md §6).
+# Every executable lands in build/bin (docs/design.md, layout); tests in
+# build/tests.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
