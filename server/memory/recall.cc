@@ -73,17 +73,10 @@ StatusOr<std::vector<recog::KeyView>> MemoryService::PrepareRecallFrames(
 // The evidence of all frames of the approach, fused.
 recog::Recognition MemoryService::RecognizeFrames(
     const std::vector<recog::KeyView>& keys) const {
-  // TODO(issue 11): Recognizer::Recognize(std::span<const KeyView>) fuses
-  // the evidence; until then the most confident frame decides.
-  recog::Recognition best = recognizer_->Recognize(keys.front());
-  for (size_t i = 1; i < keys.size(); ++i) {
-    recog::Recognition r = recognizer_->Recognize(keys[i]);
-    if (std::make_pair(r.hit, r.confidence) >
-        std::make_pair(best.hit, best.confidence)) {
-      best = std::move(r);
-    }
-  }
-  return best;
+  // The recognizer fuses the frames of one approach per instance (colour
+  // averaged, the best verification kept), so a view that one frame misses
+  // and another verifies is still recalled.
+  return recognizer_->Recognize(std::span<const recog::KeyView>(keys));
 }
 
 StatusOr<MemoryService::RecallKey> MemoryService::IdentifyForRecall(
