@@ -102,11 +102,17 @@ function(iom_test name)
                         GTest::gtest GTest::gmock GTest::gtest_main)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CMAKE_BINARY_DIR}/tests)
-  # gtest_discover_tests writes PROPERTIES into a generated script, where a
-  # bare ';' would split the label list into separate property names.
-  string(REPLACE ";" "\\;" labels "${T_LABELS}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${labels}" ENVIRONMENT "IOM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+    PROPERTIES ENVIRONMENT "IOM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  # Labels are set by a file ctest includes after the discovered list: a
+  # list of labels passed through gtest_discover_tests' PROPERTIES loses its
+  # ';' on the way and only the first label would stick.
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${labels_file}
+    "foreach(t IN LISTS ${name}_TESTS)\n"
+    "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${T_LABELS}\")\n"
+    "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 
 # Components, in dependency order. A folder joins the build once it has a

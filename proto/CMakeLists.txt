@@ -15,6 +15,7 @@ add_library(iom_proto
   json_util.cc
   api.cc
   api_image.cc
+  frame.cc
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_tasks.cc
 )
 target_link_libraries(iom_proto PUBLIC nlohmann_json::nlohmann_json)

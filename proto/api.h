@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/frame.h"
 #include "proto/status.h"
 #include "proto/task.h"
 
@@ -28,28 +29,7 @@ struct RequestLimits {
   size_t max_action_dims = 64;
 };
 
-// Where in a frame the object is, when the robot already knows (a
-// detector's box, a segmentation mask): the key is computed on it. Only its
-// shape is checked here; whether it fits the frame needs the frame's size
-// and is checked by the service that decodes the frame.
-struct FrameRegion {
-  // Pixels of the frame as sent; fractional boxes are widened to whole
-  // pixels.
-  struct Box {
-    int x = 0;
-    int y = 0;
-    int width = 0;
-    int height = 0;
-  };
-  std::optional<Box> box;
-  std::string mask_png;  // a PNG the frame's size, nonzero where the object is
-};
-
-// Whether to look for a QR code in the frames (the deployment's default
-// unless the request says).
-enum class QrMode { kNever, kAuto, kAlways };
-std::optional<QrMode> ParseQrMode(std::string_view name);
-std::string_view QrModeName(QrMode mode);
+// FrameRegion and QrMode: proto/frame.h.
 
 // One posted image: decoded bytes (JPEG/PNG, checked later) and its region.
 struct RegionImage {

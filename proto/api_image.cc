@@ -96,25 +96,6 @@ StatusOr<RegionImage> ParseImage(const json& value, const std::string& field,
 
 }  // namespace
 
-std::optional<QrMode> ParseQrMode(std::string_view name) {
-  if (name == "never") return QrMode::kNever;
-  if (name == "auto") return QrMode::kAuto;
-  if (name == "always") return QrMode::kAlways;
-  return std::nullopt;
-}
-
-std::string_view QrModeName(QrMode mode) {
-  switch (mode) {
-    case QrMode::kNever:
-      return "never";
-    case QrMode::kAuto:
-      return "auto";
-    case QrMode::kAlways:
-      return "always";
-  }
-  return "auto";
-}
-
 StatusOr<std::string> ParseImageField(const json& value,
                                       const std::string& field,
                                       const RequestLimits& limits) {

@@ -69,30 +69,9 @@ recog::PrepareOptions PrepareOptionsFor(const std::optional<FrameRegion>& region
                                         bool key_view_jpeg) {
   recog::PrepareOptions options;
   options.key_view_jpeg = key_view_jpeg;
-  if (qr) options.qr = ToRecogQrMode(*qr);
-  if (region) {
-    recog::Region r;
-    if (region->box) {
-      r.box = recog::RegionBox{region->box->x, region->box->y,
-                               region->box->width, region->box->height};
-    } else {
-      r.mask_png = region->mask_png;
-    }
-    options.region = std::move(r);
-  }
+  options.qr = qr;
+  options.region = region;
   return options;
-}
-
-recog::QrMode ToRecogQrMode(QrMode mode) {
-  switch (mode) {
-    case QrMode::kNever:
-      return recog::QrMode::kNever;
-    case QrMode::kAlways:
-      return recog::QrMode::kAlways;
-    case QrMode::kAuto:
-      break;
-  }
-  return recog::QrMode::kAuto;
 }
 
 StatusOr<recog::PreparedImage> PrepareFrame(const recog::Recognizer& recognizer,

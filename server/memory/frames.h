@@ -43,8 +43,6 @@ recog::PrepareOptions PrepareOptionsFor(const std::optional<FrameRegion>& region
                                         std::optional<QrMode> qr,
                                         bool key_view_jpeg);
 
-recog::QrMode ToRecogQrMode(QrMode mode);
-
 // Prepare with the frame's options; errors name the frame (or its region).
 StatusOr<recog::PreparedImage> PrepareFrame(const recog::Recognizer& recognizer,
                                             const FrameRef& frame,

@@ -63,25 +63,6 @@ Status ComputeKey(const RegionCrop& crop, const RecognizerConfig& config,
 
 }  // namespace
 
-std::string_view QrModeName(QrMode mode) {
-  switch (mode) {
-    case QrMode::kNever:
-      return "never";
-    case QrMode::kAuto:
-      return "auto";
-    case QrMode::kAlways:
-      return "always";
-  }
-  return "auto";
-}
-
-std::optional<QrMode> ParseQrMode(std::string_view name) {
-  for (QrMode m : {QrMode::kNever, QrMode::kAuto, QrMode::kAlways}) {
-    if (name == QrModeName(m)) return m;
-  }
-  return std::nullopt;
-}
-
 StatusOr<PreparedImage> PrepareFrame(std::string_view bytes,
                                      const PrepareOptions& options,
                                      const RecognizerConfig& config,

@@ -36,6 +36,7 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/frame.h"
 #include "proto/status.h"
 #include "server/recog/image.h"
 #include "server/recog/key_view.h"
@@ -88,32 +89,14 @@ struct ScoreModel {
   double colour_margin = 0.05;
 };
 
-// Whether Prepare looks for a QR code (an explicit key a robot operator may
-// tag objects with). kAuto runs a cheap finder-pattern scan on every frame
-// and the decoder only where three finder patterns form a plausible code;
-// kAlways also runs the decoder on frames where the scan found nothing
-// (slow: ~100 ms more); kNever runs neither. See docs/recognition.md.
-enum class QrMode { kNever, kAuto, kAlways };
-// "never", "auto", "always".
-std::string_view QrModeName(QrMode mode);
-std::optional<QrMode> ParseQrMode(std::string_view name);
-
-// The part of a frame the object occupies (a detector's box or a
-// segmentation mask): the key is computed on it, the rest of the frame is
-// at most context. Exactly one of box and mask_png is set.
-struct RegionBox {
-  // Pixels of the frame as sent.
-  int x = 0;
-  int y = 0;
-  int width = 0;
-  int height = 0;
-};
-struct Region {
-  std::optional<RegionBox> box = std::nullopt;
-  // A PNG of the frame's size (any bit depth, grey or colour); nonzero
-  // pixels are the object.
-  std::string mask_png = {};
-};
+// The frame vocabulary of proto/frame.h: whether Prepare looks for a QR
+// code, and the part of the frame the object occupies (the key is computed
+// on it, the rest of the frame is at most context).
+using QrMode = ::iom::QrMode;
+using ::iom::ParseQrMode;
+using ::iom::QrModeName;
+using Region = ::iom::FrameRegion;
+using RegionBox = ::iom::FrameRegion::Box;
 
 struct RecognizerConfig {
   KeyConfig key;

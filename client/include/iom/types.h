@@ -55,16 +55,18 @@ struct RecallFrame {
 };
 
 // POST /v1/recall. Give an image, an object_key, or both (the key wins).
+// Fields added after the first release carry default initializers, so
+// code that fills the older ones positionally still compiles warning-free.
 struct RecallRequest {
   std::string task;
   std::string image;  // encoded JPEG/PNG bytes; may be empty with object_key
   std::string robot_id;
   std::optional<std::string> object_key;
-  std::optional<Region> region;  // of `image`
+  std::optional<Region> region = std::nullopt;  // of `image`
   // Earlier frames of the same approach (the daemon fuses the evidence);
   // with `image`, at most the daemon's --max-recall-frames (default 3).
-  std::vector<RecallFrame> images;
-  std::optional<QrMode> qr;
+  std::vector<RecallFrame> images = {};
+  std::optional<QrMode> qr = std::nullopt;
 };
 
 struct RecallResult {
@@ -104,15 +106,16 @@ struct EncounterRequest {
   // first post's result. Left empty, the client generates one per call.
   std::optional<std::string> idempotency_key;
   std::string first_frame;          // encoded bytes; may be empty with an id
-  std::optional<Region> first_frame_region;
   std::vector<std::string> frames;  // encoded bytes
-  // Empty, or one per frame (nullopt: the whole frame).
-  std::vector<std::optional<Region>> frame_regions;
-  std::optional<QrMode> qr;
   std::vector<ExecutedOp> operations;
   std::vector<std::vector<double>> actions;  // per step, any dimension
   bool success = false;
   std::optional<Procedure> conditioned_on;  // the procedure the robot ran
+  // Added after the first release (hence last, with initializers).
+  std::optional<Region> first_frame_region = std::nullopt;
+  // Empty, or one per frame (nullopt: the whole frame).
+  std::vector<std::optional<Region>> frame_regions = {};
+  std::optional<QrMode> qr = std::nullopt;
 };
 
 struct SelfCorrection {
