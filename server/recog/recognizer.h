@@ -84,7 +84,13 @@ struct ScoreModel {
   //    verify: colour g1 >= colour_min, g1 - g2 >= colour_margin over the
   //    runner-up instance, and no other instance verified.
   // 0 disables a rule (verified_inliers) / colour_min > 1 disables it.
-  int verified_inliers = 15;
+  // The verified rule is off by default: fitted on COIL photographs (15),
+  // it accepted 5 of 10 unknown rendered instances in the simulator
+  // (robot/sim eval_test), whose scenes share structure that verifies
+  // between different objects; the confidence logistic, which weighs the
+  // inliers' area, still accepts strong verifications. Re-enable it
+  // (15) only after calibrating on your own frames.
+  int verified_inliers = 0;
   double colour_min = 0.85;
   double colour_margin = 0.05;
 };

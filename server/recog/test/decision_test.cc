@@ -57,7 +57,8 @@ TEST_F(DecisionTest, TurnedWeaklyTexturedObjectRecalledOnAppearance) {
     EXPECT_TRUE(r.hit) << name << ": " << r.reason;
     EXPECT_EQ(r.instance_id.value_or(-1), 2) << r.reason;
     ASSERT_FALSE(r.candidates.empty());
-    EXPECT_LT(r.candidates[0].inliers, rec_->config().score.verified_inliers)
+    // Verification counts no inliers below 10 (random pairs reach 4-9).
+    EXPECT_LT(r.candidates[0].inliers, 10)
         << "expected an appearance-only recall: " << r.reason;
   }
 }
