@@ -52,6 +52,10 @@ if(IOM_SANITIZE)
   add_compile_options(-fsanitize=${IOM_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${IOM_SANITIZE})
+  # GCC's -Wmaybe-uninitialized is documented to give false positives
+  # together with -fsanitize and optimisation (seen in <regex> via httplib.h
+  # at -O1); the sanitizers themselves check what it would guess at.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
 find_package(Threads REQUIRED)
