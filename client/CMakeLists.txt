@@ -21,8 +21,14 @@ add_library(iom_client ${_iom_client_type}
   src/encode.cc
   src/transport.cc)
 add_library(iom::client ALIAS iom_client)
+# The shared vocabulary header (proto/procedure.h) as <iom/procedure.h>, so
+# iom/types.h includes only iom/ headers, in the tree and installed.
+set(IOM_CLIENT_GEN_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/include)
+configure_file(${CMAKE_SOURCE_DIR}/proto/procedure.h
+  ${IOM_CLIENT_GEN_INCLUDE}/iom/procedure.h COPYONLY)
 target_include_directories(iom_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${IOM_CLIENT_GEN_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(iom_client PUBLIC cxx_std_20)
 # nlohmann_json is header-only and private: consumers never need it.
@@ -48,6 +54,8 @@ install(TARGETS iom_client EXPORT iomTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT iom_client)
 install(DIRECTORY include/iom DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   COMPONENT iom_client)
+install(FILES ${IOM_CLIENT_GEN_INCLUDE}/iom/procedure.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/iom COMPONENT iom_client)
 install(EXPORT iomTargets NAMESPACE iom:: DESTINATION ${IOM_CMAKE_DIR}
   COMPONENT iom_client)
 configure_package_config_file(cmake/iomConfig.cmake.in

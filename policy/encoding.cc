@@ -17,7 +17,7 @@ std::string_view Trim(std::string_view s) {
 
 }  // namespace
 
-std::string CanonicalText(const Sequence& procedure) {
+std::string CanonicalText(const Procedure& procedure) {
   std::string out = "[";
   for (size_t i = 0; i < procedure.size(); ++i) {
     if (i > 0) out += ", ";
@@ -26,13 +26,13 @@ std::string CanonicalText(const Sequence& procedure) {
   return out + "]";
 }
 
-StatusOr<Sequence> ParseCanonicalText(std::string_view text) {
+StatusOr<Procedure> ParseCanonicalText(std::string_view text) {
   text = Trim(text);
   if (text.size() < 2 || text.front() != '[' || text.back() != ']') {
     return InvalidArgument("procedure text: expected [op, op, ...]");
   }
   text = Trim(text.substr(1, text.size() - 2));
-  Sequence out;
+  Procedure out;
   while (!text.empty()) {
     const size_t comma = text.find(',');
     const std::string_view op = Trim(text.substr(0, comma));
@@ -47,7 +47,7 @@ StatusOr<Sequence> ParseCanonicalText(std::string_view text) {
   return out;
 }
 
-std::vector<float> OneHot(const Task& task, const Sequence& procedure) {
+std::vector<float> OneHot(const Task& task, const Procedure& procedure) {
   const auto& candidates = task.procedures();
   std::vector<float> out(candidates.size() + 1, 0.0f);
   const auto it = std::find(candidates.begin(), candidates.end(), procedure);

@@ -12,12 +12,12 @@
 namespace iom::policy {
 
 // "[release-latch, open-door]", the paper's notation.
-std::string CanonicalText(const Sequence& procedure);
-StatusOr<Sequence> ParseCanonicalText(std::string_view text);
+std::string CanonicalText(const Procedure& procedure);
+StatusOr<Procedure> ParseCanonicalText(std::string_view text);
 
 // |𝒦| + 1 entries: 1 at K's index in task.procedures(), or at the last slot
 // when K is not a candidate (a probe or an arbitrary sequence).
-std::vector<float> OneHot(const Task& task, const Sequence& procedure);
+std::vector<float> OneHot(const Task& task, const Procedure& procedure);
 
 }  // namespace iom::policy
 

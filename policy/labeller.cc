@@ -25,19 +25,19 @@ StatusOr<json> LabelEpisode(const std::map<std::string, Task>& tasks,
                        {"operations", episode.value("operations", json())}};
   IOM_ASSIGN_OR_RETURN(EncounterRequest parsed,
                        ParseEncounterRequest(as_encounter, RequestLimits{}));
-  Sequence sequence;
+  Procedure sequence;
   for (const ExecutedOp& step : parsed.operations) sequence.push_back(step.op);
-  IOM_RETURN_IF_ERROR(task.ValidateSequence(sequence, "operations"));
+  IOM_RETURN_IF_ERROR(task.ValidateProcedure(sequence, "operations"));
 
-  Sequence prefix;
+  Procedure prefix;
   for (const ExecutedOp& step : parsed.operations) {
     prefix.push_back(step.op);
     if (step.outcome == Outcome::kFailed) break;
   }
-  const std::vector<Sequence> conditions =
+  const std::vector<Procedure> conditions =
       task.training_conditions(parsed.operations);
   json encodings = json::array();
-  for (const Sequence& k : conditions) {
+  for (const Procedure& k : conditions) {
     encodings.push_back(
         {{"text", CanonicalText(k)}, {"one_hot", OneHot(task, k)}});
   }

@@ -10,9 +10,9 @@ namespace {
 
 constexpr double kUnreachable = 1e6;
 
-bool Trusted(ProcedureSource source) {
-  return source == ProcedureSource::kRecalled ||
-         source == ProcedureSource::kOracle;
+bool Trusted(ProcedureOrigin source) {
+  return source == ProcedureOrigin::kRecalled ||
+         source == ProcedureOrigin::kOracle;
 }
 
 // Indices of every failed entry: the fallback reading when the log
@@ -27,8 +27,8 @@ std::vector<size_t> AllFailures(const std::vector<ExecutedOp>& log) {
 
 }  // namespace
 
-SoftBiasSequencer::SoftBiasSequencer(const Task& task, Sequence procedure,
-                                     ProcedureSource source,
+SoftBiasSequencer::SoftBiasSequencer(const Task& task, Procedure procedure,
+                                     ProcedureOrigin source,
                                      SequencerOptions options,
                                      std::vector<WorldState> start_candidates)
     : task_(task),
@@ -71,7 +71,7 @@ std::optional<std::string> SoftBiasSequencer::Next() {
   if (!deviated_ && position_ < procedure_.size()) {
     return procedure_[position_];
   }
-  return Plan();
+  return PlanNextOp();
 }
 
 void SoftBiasSequencer::Report(const std::string& op, Outcome outcome,
@@ -165,7 +165,7 @@ double SoftBiasSequencer::ExpectedCost(const WeightedStates& belief,
   return best;
 }
 
-std::string SoftBiasSequencer::Plan() const {
+std::string SoftBiasSequencer::PlanNextOp() const {
   const WeightedStates belief = CurrentStates();
   // Ties go to what K suggests next, then to declaration order.
   std::vector<int> order;

@@ -27,7 +27,7 @@
 namespace iom::policy {
 
 // Where K came from, which sets how much the sequencer trusts it.
-enum class ProcedureSource { kRecalled, kOracle, kProbe, kRandom };
+enum class ProcedureOrigin { kRecalled, kOracle, kProbe, kRandom };
 
 struct SequencerOptions {
   int max_ops = 12;  // the episode times out (fails) past this
@@ -39,8 +39,8 @@ class SoftBiasSequencer {
  public:
   // `task` must outlive the sequencer. `start_candidates` defaults to the
   // task's hidden states; a persisting task may pass a narrower set.
-  SoftBiasSequencer(const Task& task, Sequence procedure,
-                    ProcedureSource source, SequencerOptions options = {},
+  SoftBiasSequencer(const Task& task, Procedure procedure,
+                    ProcedureOrigin source, SequencerOptions options = {},
                     std::vector<WorldState> start_candidates = {});
 
   // The next op to run, or nullopt when the goal was reached or the op
@@ -66,14 +66,14 @@ class SoftBiasSequencer {
   using WeightedStates = std::vector<std::pair<WorldState, int>>;
   WeightedStates CurrentStates() const;
   bool RemainderCanReachGoal() const;
-  std::string Plan() const;
+  std::string PlanNextOp() const;
   double ExpectedCost(const WeightedStates& belief, int depth) const;
   double CostOf(const WeightedStates& belief, int op, int depth,
                 bool* useless) const;
 
   const Task& task_;
-  Sequence procedure_;
-  ProcedureSource source_;
+  Procedure procedure_;
+  ProcedureOrigin source_;
   SequencerOptions options_;
   std::vector<WorldState> start_candidates_;
   std::vector<ExecutedOp> log_;

@@ -9,15 +9,15 @@ namespace {
 
 using json = nlohmann::json;
 
-StatusOr<Sequence> ParseOpList(const json& value, const std::string& field,
-                               const RequestLimits& limits) {
+StatusOr<Procedure> ParseOpList(const json& value, const std::string& field,
+                                const RequestLimits& limits) {
   if (!value.is_array()) return InvalidArgument(field + ": expected an array");
   if (value.size() > limits.max_operations) {
     return Status(StatusCode::kPayloadTooLarge,
                   field + ": more than " +
                       std::to_string(limits.max_operations) + " ops");
   }
-  Sequence ops;
+  Procedure ops;
   for (size_t i = 0; i < value.size(); ++i) {
     const json& op = value[i];
     if (!op.is_string() || op.get_ref<const std::string&>().empty() ||
@@ -259,13 +259,13 @@ StatusOr<EncounterRequest> ParseEncounterRequest(const json& body,
   return req;
 }
 
-StatusOr<Sequence> ParseProcedureOverride(const json& body,
-                                          const RequestLimits& limits) {
+StatusOr<Procedure> ParseProcedureOverride(const json& body,
+                                           const RequestLimits& limits) {
   IOM_RETURN_IF_ERROR(ExpectObject(body));
   IOM_RETURN_IF_ERROR(CheckFields(body, {"procedure", "reason"}, "body"));
   auto it = body.find("procedure");
   if (it == body.end()) return InvalidArgument("procedure: required");
-  IOM_ASSIGN_OR_RETURN(Sequence procedure,
+  IOM_ASSIGN_OR_RETURN(Procedure procedure,
                        ParseOpList(*it, "procedure", limits));
   if (procedure.empty()) return InvalidArgument("procedure: empty");
   return procedure;

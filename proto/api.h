@@ -64,7 +64,7 @@ struct EncounterRequest {
   std::vector<ExecutedOp> operations;
   std::vector<std::vector<double>> actions;
   bool success = false;
-  std::optional<Sequence> conditioned_on;
+  std::optional<Procedure> conditioned_on;
 };
 
 // Decodes an image field: {"data": "<base64>"} or a plain base64 string.
@@ -89,8 +89,8 @@ StatusOr<RecallRequest> ParseRecallRequest(const nlohmann::json& body,
 StatusOr<EncounterRequest> ParseEncounterRequest(const nlohmann::json& body,
                                                  const RequestLimits& limits);
 // {"procedure": [op...]} of PUT /v1/instances/{id}/procedures/{task}.
-StatusOr<Sequence> ParseProcedureOverride(const nlohmann::json& body,
-                                          const RequestLimits& limits);
+StatusOr<Procedure> ParseProcedureOverride(const nlohmann::json& body,
+                                           const RequestLimits& limits);
 
 // The encounter without its images, as stored (and served back).
 nlohmann::json EncounterBodyJson(const EncounterRequest& request);

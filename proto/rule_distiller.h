@@ -18,8 +18,8 @@ namespace iom {
 
 struct RuleDistillation {
   bool revealed = false;
-  Sequence procedure;                  // K̂ (first of `optimal`)
-  std::vector<Sequence> optimal;       // κ shared by the consistent states
+  Procedure procedure;                 // K̂ (first of `optimal`)
+  std::vector<Procedure> optimal;      // κ shared by the consistent states
   std::vector<WorldState> consistent;  // start states the log allows
   std::vector<size_t> noise;           // log indices discounted as noise
   std::string reason;                  // why (not) revealed, for people

@@ -6,25 +6,6 @@
 
 namespace iom {
 
-std::string_view OutcomeName(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::kSucceeded:
-      return "succeeded";
-    case Outcome::kFailed:
-      return "failed";
-    case Outcome::kUnknown:
-      return "unknown";
-  }
-  return "unknown";
-}
-
-std::optional<Outcome> ParseOutcome(std::string_view name) {
-  if (name == "succeeded") return Outcome::kSucceeded;
-  if (name == "failed") return Outcome::kFailed;
-  if (name == "unknown") return Outcome::kUnknown;
-  return std::nullopt;
-}
-
 bool Task::any_variable_persists() const {
   return std::any_of(variables_.begin(), variables_.end(),
                      [](const Variable& v) { return v.persists; });
@@ -44,8 +25,8 @@ std::optional<int> Task::VariableIndex(std::string_view name) const {
   return std::nullopt;
 }
 
-Status Task::ValidateSequence(const Sequence& seq,
-                              std::string_view field) const {
+Status Task::ValidateProcedure(const Procedure& seq,
+                               std::string_view field) const {
   for (size_t i = 0; i < seq.size(); ++i) {
     if (!OpIndex(seq[i])) {
       return Unprocessable(std::string(field) + "[" + std::to_string(i) +
@@ -101,7 +82,7 @@ bool Task::Apply(int op_index, WorldState& state) const {
   return true;
 }
 
-Execution Task::Execute(const WorldState& start, const Sequence& seq) const {
+Execution Task::Execute(const WorldState& start, const Procedure& seq) const {
   Execution run;
   run.final_state = start;
   run.reached_goal = GoalHolds(start);
@@ -141,7 +122,7 @@ std::optional<int> Task::MinCompletion(const std::vector<int>& ops,
   return best;
 }
 
-std::optional<int> Task::redundancy(const Sequence& seq,
+std::optional<int> Task::redundancy(const Procedure& seq,
                                     const WorldState& state) const {
   std::vector<int> ops;
   for (const std::string& name : seq) {
@@ -154,9 +135,9 @@ std::optional<int> Task::redundancy(const Sequence& seq,
   return static_cast<int>(ops.size()) - *kept;
 }
 
-std::vector<Sequence> Task::optimal_for(const WorldState& state) const {
-  std::vector<Sequence> result;
-  for (const Sequence& candidate : procedures_) {
+std::vector<Procedure> Task::optimal_for(const WorldState& state) const {
+  std::vector<Procedure> result;
+  for (const Procedure& candidate : procedures_) {
     const Execution run = Execute(state, candidate);
     if (run.failures > 0 || !run.reached_goal ||
         run.outcomes.size() != candidate.size()) {
@@ -167,15 +148,15 @@ std::vector<Sequence> Task::optimal_for(const WorldState& state) const {
   return result;
 }
 
-std::vector<Sequence> Task::training_conditions(
+std::vector<Procedure> Task::training_conditions(
     const std::vector<ExecutedOp>& log) const {
-  Sequence prefix;
+  Procedure prefix;
   for (const ExecutedOp& step : log) {
     prefix.push_back(step.op);
     if (step.outcome == Outcome::kFailed) break;
   }
-  std::vector<Sequence> result;
-  for (const Sequence& candidate : procedures_) {
+  std::vector<Procedure> result;
+  for (const Procedure& candidate : procedures_) {
     if (candidate.size() >= prefix.size() &&
         std::equal(prefix.begin(), prefix.end(), candidate.begin())) {
       result.push_back(candidate);
@@ -184,12 +165,12 @@ std::vector<Sequence> Task::training_conditions(
   return result;
 }
 
-bool Task::IsUncovering(const Sequence& seq) const {
+bool Task::IsUncovering(const Procedure& seq) const {
   // Hidden states with the same outcome signature must share κ.
-  std::map<std::vector<Outcome>, std::vector<Sequence>> kappa_by_signature;
+  std::map<std::vector<Outcome>, std::vector<Procedure>> kappa_by_signature;
   for (const WorldState& state : hidden_states_) {
     const Execution run = Execute(state, seq);
-    const std::vector<Sequence> kappa = optimal_for(state);
+    const std::vector<Procedure> kappa = optimal_for(state);
     auto [it, inserted] = kappa_by_signature.emplace(run.outcomes, kappa);
     if (!inserted && it->second != kappa) return false;
   }

@@ -22,25 +22,14 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/procedure.h"
 #include "proto/status.h"
 
 namespace iom {
 
-// Ops as executed or as a procedure: a list of operation names.
-using Sequence = std::vector<std::string>;
+// Procedure, Outcome, ExecutedOp: proto/procedure.h.
 // One value per variable, in Task::variables() order (bools are 0/1).
 using WorldState = std::vector<int>;
-
-enum class Outcome { kSucceeded, kFailed, kUnknown };
-std::string_view OutcomeName(Outcome outcome);
-std::optional<Outcome> ParseOutcome(std::string_view name);
-
-// One operation of an encounter's log, with what the robot observed.
-struct ExecutedOp {
-  std::string op;
-  Outcome outcome = Outcome::kUnknown;
-  bool operator==(const ExecutedOp&) const = default;
-};
 
 enum class VariableKind { kBool, kInt };
 
@@ -110,16 +99,16 @@ class Task {
   const std::vector<Variable>& variables() const { return variables_; }
   const std::vector<Operation>& operations() const { return operations_; }
   // 𝒦: the de-redundified candidate procedures (listed or derived).
-  const std::vector<Sequence>& procedures() const { return procedures_; }
+  const std::vector<Procedure>& procedures() const { return procedures_; }
   // 𝒰: sequences whose outcomes reveal κ(s) (listed or derived).
-  const std::vector<Sequence>& probes() const { return probes_; }
+  const std::vector<Procedure>& probes() const { return probes_; }
   bool any_variable_persists() const;
 
   std::optional<int> OpIndex(std::string_view op) const;
   std::optional<int> VariableIndex(std::string_view name) const;
   // Checks that every op of `seq` belongs to the task (kUnprocessable
   // naming the first stranger, with `field` as the prefix).
-  Status ValidateSequence(const Sequence& seq, std::string_view field) const;
+  Status ValidateProcedure(const Procedure& seq, std::string_view field) const;
 
   // The start states of an encounter, one per assignment of the hidden
   // variables (the paper's hidden states s), in declaration order.
@@ -129,22 +118,22 @@ class Task {
   bool GoalHolds(const WorldState& state) const;
   // Applies op `op_index` to `state`; returns whether it succeeded.
   bool Apply(int op_index, WorldState& state) const;
-  Execution Execute(const WorldState& start, const Sequence& seq) const;
+  Execution Execute(const WorldState& start, const Procedure& seq) const;
 
   // κ(s): the candidates that reach the goal from `state` with no failure
   // and no droppable op.
-  std::vector<Sequence> optimal_for(const WorldState& state) const;
+  std::vector<Procedure> optimal_for(const WorldState& state) const;
   // c(p): how many ops of `seq` could be dropped while still completing the
   // task from `state`; nullopt if `seq` does not complete it.
-  std::optional<int> redundancy(const Sequence& seq,
+  std::optional<int> redundancy(const Procedure& seq,
                                 const WorldState& state) const;
   // K°(p): candidates that open with the log's ops up to and including its
   // first failure (its pre-retry prefix); the whole log when none failed.
-  std::vector<Sequence> training_conditions(
+  std::vector<Procedure> training_conditions(
       const std::vector<ExecutedOp>& log) const;
   // Whether running `seq` tells apart every pair of hidden states with
   // different κ (the paper's "uncovering").
-  bool IsUncovering(const Sequence& seq) const;
+  bool IsUncovering(const Procedure& seq) const;
 
   // The state a log leaves when started from `start`: the ops the log says
   // succeeded are applied (unknown outcomes follow the model).
@@ -175,8 +164,8 @@ class Task {
   std::vector<Variable> variables_;
   std::vector<Operation> operations_;
   std::vector<Requirement> goal_;
-  std::vector<Sequence> procedures_;
-  std::vector<Sequence> probes_;
+  std::vector<Procedure> procedures_;
+  std::vector<Procedure> probes_;
   std::vector<WorldState> hidden_states_;
 };
 

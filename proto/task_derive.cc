@@ -15,8 +15,8 @@ constexpr size_t kMaxProbeLength = 10;
 void CollectPaths(
     const Task& task,
     const std::map<WorldState, std::vector<std::pair<WorldState, int>>>& pred,
-    const WorldState& at, const WorldState& start, Sequence& suffix,
-    size_t max_count, std::vector<Sequence>& out) {
+    const WorldState& at, const WorldState& start, Procedure& suffix,
+    size_t max_count, std::vector<Procedure>& out) {
   if (out.size() >= max_count) return;
   if (at == start) {
     out.emplace_back(suffix.rbegin(), suffix.rend());
@@ -33,9 +33,9 @@ void CollectPaths(
 
 }  // namespace
 
-std::vector<Sequence> ShortestCompletions(const Task& task,
-                                          const WorldState& state,
-                                          size_t max_count) {
+std::vector<Procedure> ShortestCompletions(const Task& task,
+                                           const WorldState& state,
+                                           size_t max_count) {
   if (task.GoalHolds(state)) return {};
   // Layered BFS keeping every predecessor at minimal depth.
   std::map<WorldState, int> depth{{state, 0}};
@@ -63,13 +63,13 @@ std::vector<Sequence> ShortestCompletions(const Task& task,
     }
     layer = std::move(next);
   }
-  std::vector<Sequence> paths;
-  Sequence suffix;
+  std::vector<Procedure> paths;
+  Procedure suffix;
   for (const WorldState& goal : goals) {
     CollectPaths(task, pred, goal, state, suffix, max_count, paths);
   }
   std::sort(paths.begin(), paths.end(),
-            [&](const Sequence& a, const Sequence& b) {
+            [&](const Procedure& a, const Procedure& b) {
               return std::lexicographical_compare(
                   a.begin(), a.end(), b.begin(), b.end(),
                   [&](const std::string& x, const std::string& y) {
@@ -79,10 +79,10 @@ std::vector<Sequence> ShortestCompletions(const Task& task,
   return paths;
 }
 
-std::vector<Sequence> DeriveProcedures(const Task& task) {
-  std::vector<Sequence> out;
+std::vector<Procedure> DeriveProcedures(const Task& task) {
+  std::vector<Procedure> out;
   for (const WorldState& state : task.hidden_states()) {
-    for (Sequence& seq : ShortestCompletions(task, state, 16)) {
+    for (Procedure& seq : ShortestCompletions(task, state, 16)) {
       if (std::find(out.begin(), out.end(), seq) == out.end()) {
         out.push_back(std::move(seq));
       }
@@ -100,7 +100,7 @@ struct ProbeNode {
   std::vector<WorldState> states;
   std::vector<int> done;
   std::vector<int> signature_class;
-  Sequence seq;
+  Procedure seq;
 };
 
 // Renumbers classes by first appearance so equal partitions compare equal.
@@ -140,10 +140,10 @@ ProbeNode Extend(const Task& task, const ProbeNode& node, int op) {
 
 // When no sequence uncovers the state, the best first attempt is the
 // candidate that completes the task from the most hidden states.
-Sequence SafestCandidate(const Task& task) {
-  const Sequence* best = &task.procedures().front();
+Procedure SafestCandidate(const Task& task) {
+  const Procedure* best = &task.procedures().front();
   size_t best_count = 0;
-  for (const Sequence& candidate : task.procedures()) {
+  for (const Procedure& candidate : task.procedures()) {
     size_t count = 0;
     for (const WorldState& s : task.hidden_states()) {
       const Execution run = task.Execute(s, candidate);
@@ -159,15 +159,15 @@ Sequence SafestCandidate(const Task& task) {
 
 }  // namespace
 
-std::vector<Sequence> DeriveProbes(const Task& task) {
-  std::vector<Sequence> probes;
-  for (const Sequence& candidate : task.procedures()) {
+std::vector<Procedure> DeriveProbes(const Task& task) {
+  std::vector<Procedure> probes;
+  for (const Procedure& candidate : task.procedures()) {
     if (task.IsUncovering(candidate)) probes.push_back(candidate);
   }
   if (!probes.empty()) return probes;
 
   std::vector<int> kappa_class;
-  std::map<std::vector<Sequence>, int> kappa_ids;
+  std::map<std::vector<Procedure>, int> kappa_ids;
   ProbeNode root;
   for (const WorldState& s : task.hidden_states()) {
     auto [it, inserted] = kappa_ids.emplace(task.optimal_for(s),

@@ -397,24 +397,24 @@ class TaskBuilder {
     return Status::Ok();
   }
 
-  StatusOr<std::vector<Sequence>> ParseSequences(const json& list,
-                                                 const std::string& field) {
+  StatusOr<std::vector<Procedure>> ParseSequences(const json& list,
+                                                  const std::string& field) {
     if (!list.is_array() || list.empty() || list.size() > kMaxListed) {
       return Bad(field, "expected a non-empty array of op lists");
     }
-    std::vector<Sequence> out;
+    std::vector<Procedure> out;
     for (size_t i = 0; i < list.size(); ++i) {
       const std::string at = field + "[" + std::to_string(i) + "]";
       const json& seq = list[i];
       if (!seq.is_array() || seq.empty() || seq.size() > kMaxSequenceLength) {
         return Bad(at, "expected a non-empty array of at most 32 op names");
       }
-      Sequence s;
+      Procedure s;
       for (const json& op : seq) {
         if (!op.is_string()) return Bad(at, "op names must be strings");
         s.push_back(op.get<std::string>());
       }
-      IOM_RETURN_IF_ERROR(task_.ValidateSequence(s, at));
+      IOM_RETURN_IF_ERROR(task_.ValidateProcedure(s, at));
       if (std::find(out.begin(), out.end(), s) != out.end()) {
         return Wrong(at, "listed twice");
       }

@@ -6,15 +6,15 @@
 namespace iom::robot {
 namespace {
 
-const char* SourceName(policy::ProcedureSource source) {
+const char* SourceName(policy::ProcedureOrigin source) {
   switch (source) {
-    case policy::ProcedureSource::kRecalled:
+    case policy::ProcedureOrigin::kRecalled:
       return "recalled";
-    case policy::ProcedureSource::kOracle:
+    case policy::ProcedureOrigin::kOracle:
       return "oracle";
-    case policy::ProcedureSource::kRandom:
+    case policy::ProcedureOrigin::kRandom:
       return "random";
-    case policy::ProcedureSource::kProbe:
+    case policy::ProcedureOrigin::kProbe:
       break;
   }
   return "probe";

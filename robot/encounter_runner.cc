@@ -9,26 +9,14 @@ namespace {
 
 constexpr int kMaxFrames = 32;  // the daemon's cap on `frames`
 
-client::Outcome ToClient(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::kSucceeded:
-      return client::Outcome::kSucceeded;
-    case Outcome::kFailed:
-      return client::Outcome::kFailed;
-    case Outcome::kUnknown:
-      break;
-  }
-  return client::Outcome::kUnknown;
-}
-
 // The probe to run when memory has nothing (or cannot be asked).
-Sequence LocalProbe(const Task& task) {
+Procedure LocalProbe(const Task& task) {
   if (!task.probes().empty()) return task.probes().front();
   if (!task.procedures().empty()) return task.procedures().front();
   return {};
 }
 
-std::string Join(const Sequence& ops) {
+std::string Join(const Procedure& ops) {
   std::string out;
   for (const std::string& op : ops) out += (out.empty() ? "" : ",") + op;
   return out;
@@ -95,7 +83,7 @@ void EncounterRunner::Recall(const Task& task, const std::string& first_frame,
   ask.object_key = options_.object_key;
   client::Result<client::RecallResult> recall = recaller->Recall(ask);
   report.procedure = LocalProbe(task);
-  report.source = policy::ProcedureSource::kProbe;
+  report.source = policy::ProcedureOrigin::kProbe;
   if (!recall.ok()) {
     report.recall_error = recall.error().ToString();
     spdlog::warn("robot: recall failed ({}); probing with {}",
@@ -103,7 +91,7 @@ void EncounterRunner::Recall(const Task& task, const std::string& first_frame,
     return;
   }
   report.recall = *recall;
-  const Status valid = task.ValidateSequence(recall->procedure, "procedure");
+  const Status valid = task.ValidateProcedure(recall->procedure, "procedure");
   if (!valid.ok() || recall->procedure.empty()) {
     // The daemon's task differs from ours: trust our model's probe.
     report.recall_error = "recalled procedure does not fit the task model: " +
@@ -114,7 +102,7 @@ void EncounterRunner::Recall(const Task& task, const std::string& first_frame,
   }
   report.procedure = recall->procedure;
   if (recall->kind == "recalled") {
-    report.source = policy::ProcedureSource::kRecalled;
+    report.source = policy::ProcedureOrigin::kRecalled;
   }
   spdlog::info("robot: recall {} {} instance={} procedure={}",
                recall->recall_id, recall->kind,
@@ -178,9 +166,7 @@ client::EncounterRequest EncounterRunner::BuildRequest(
   request.idempotency_key = report.idempotency_key;
   request.first_frame = std::move(first_frame);
   request.frames = std::move(frames);
-  for (const ExecutedOp& op : report.operations) {
-    request.operations.push_back({op.op, ToClient(op.outcome)});
-  }
+  request.operations = report.operations;
   request.success = report.goal_reached;
   request.conditioned_on = report.procedure;
   return request;

@@ -69,8 +69,8 @@ struct EncounterReport {
   std::string idempotency_key;
   std::optional<client::RecallResult> recall;  // set when recall answered
   std::string recall_error;                    // set when it did not
-  Sequence procedure;                          // K, what the robot was given
-  policy::ProcedureSource source = policy::ProcedureSource::kProbe;
+  Procedure procedure;                         // K, what the robot was given
+  policy::ProcedureOrigin source = policy::ProcedureOrigin::kProbe;
   std::vector<ExecutedOp> operations;  // as posted
   bool goal_reached = false;
   bool timed_out = false;  // max_ops spent

@@ -10,10 +10,8 @@ namespace {
 
 constexpr char kFormat[] = "iom-robot-spool/1";
 
-client::Outcome OutcomeOf(const std::string& name) {
-  if (name == "succeeded") return client::Outcome::kSucceeded;
-  if (name == "failed") return client::Outcome::kFailed;
-  return client::Outcome::kUnknown;
+Outcome OutcomeOf(const std::string& name) {
+  return ParseOutcome(name).value_or(Outcome::kUnknown);
 }
 
 template <typename T>
@@ -54,9 +52,9 @@ std::string Spool::Encode(const client::EncounterRequest& request) {
     r["frames"].push_back(Base64Encode(frame));
   }
   r["operations"] = nlohmann::json::array();
-  for (const client::ExecutedOp& op : request.operations) {
+  for (const ExecutedOp& op : request.operations) {
     r["operations"].push_back(
-        {{"op", op.op}, {"outcome", client::OutcomeName(op.outcome)}});
+        {{"op", op.op}, {"outcome", OutcomeName(op.outcome)}});
   }
   r["actions"] = request.actions;
   r["success"] = request.success;

@@ -58,7 +58,7 @@ std::string OpsText(const std::vector<client::ExecutedOp>& ops) {
   std::string out;
   for (const auto& op : ops) {
     if (!out.empty()) out += ", ";
-    out += op.op + " (" + client::OutcomeName(op.outcome) + ")";
+    out += op.op + " (" + std::string(client::OutcomeName(op.outcome)) + ")";
   }
   return out;
 }

@@ -43,17 +43,16 @@ bool Bool(const json& j, const char* key) {
   return it != j.end() && !it->is_null() && it->get<bool>();
 }
 
-Outcome ParseOutcome(const std::string& name) {
-  if (name == "succeeded") return Outcome::kSucceeded;
-  if (name == "failed") return Outcome::kFailed;
-  return Outcome::kUnknown;
+// Lenient: an outcome name this client does not know reads as unknown.
+Outcome OutcomeOrUnknown(const std::string& name) {
+  return ParseOutcome(name).value_or(Outcome::kUnknown);
 }
 
 std::vector<ExecutedOp> Operations(const json& j) {
   std::vector<ExecutedOp> ops;
   for (const json& step : Member(j, "operations")) {
     ops.push_back({step.at("op").get<std::string>(),
-                   ParseOutcome(String(step, "outcome"))});
+                   OutcomeOrUnknown(String(step, "outcome"))});
   }
   return ops;
 }

@@ -6,18 +6,6 @@
 
 namespace iom::client {
 
-const char* OutcomeName(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::kSucceeded:
-      return "succeeded";
-    case Outcome::kFailed:
-      return "failed";
-    case Outcome::kUnknown:
-      return "unknown";
-  }
-  return "unknown";
-}
-
 const char* QrModeName(QrMode mode) {
   switch (mode) {
     case QrMode::kNever:

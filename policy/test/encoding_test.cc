@@ -8,7 +8,7 @@ namespace iom::policy {
 namespace {
 
 TEST(EncodingTest, CanonicalTextRoundTrip) {
-  const Sequence k = {"release-latch", "open-door"};
+  const Procedure k = {"release-latch", "open-door"};
   EXPECT_EQ(CanonicalText(k), "[release-latch, open-door]");
   EXPECT_EQ(*ParseCanonicalText(" [release-latch,open-door] "), k);
   EXPECT_TRUE(ParseCanonicalText("[]")->empty());

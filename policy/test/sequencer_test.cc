@@ -19,8 +19,9 @@ struct Episode {
 
 // Runs the sequencer against the deterministic task model from `start`;
 // `slip_at` makes those op indices fail as execution noise.
-Episode RunEpisode(const Task& task, const WorldState& start, const Sequence& k,
-                   ProcedureSource source, std::vector<int> slip_at = {}) {
+Episode RunEpisode(const Task& task, const WorldState& start,
+                   const Procedure& k, ProcedureOrigin source,
+                   std::vector<int> slip_at = {}) {
   SoftBiasSequencer seq(task, k, source);
   WorldState state = start;
   Episode episode;
@@ -41,12 +42,12 @@ TEST(SequencerTest, RecoversFromEveryWrongProcedureOnEveryTask) {
   StatusOr<std::vector<Task>> tasks = BuiltinTasks();
   ASSERT_TRUE(tasks.ok());
   for (const Task& task : *tasks) {
-    std::vector<Sequence> ks = task.procedures();
+    std::vector<Procedure> ks = task.procedures();
     ks.insert(ks.end(), task.probes().begin(), task.probes().end());
     for (const WorldState& s : task.hidden_states()) {
-      for (const Sequence& k : ks) {
-        for (ProcedureSource source :
-             {ProcedureSource::kRecalled, ProcedureSource::kRandom}) {
+      for (const Procedure& k : ks) {
+        for (ProcedureOrigin source :
+             {ProcedureOrigin::kRecalled, ProcedureOrigin::kRandom}) {
           const Episode e = RunEpisode(task, s, k, source);
           EXPECT_TRUE(e.success)
               << task.name() << " " << task.DescribeState(s).dump()
@@ -66,7 +67,7 @@ TEST(SequencerTest, AProbeEpisodeRevealsTheStateOnEveryTask) {
   for (const Task& task : *tasks) {
     for (const WorldState& s : task.hidden_states()) {
       SoftBiasSequencer seq(task, task.probes().front(),
-                            ProcedureSource::kProbe);
+                            ProcedureOrigin::kProbe);
       WorldState state = s;
       while (std::optional<std::string> op = seq.Next()) {
         const bool ok = task.Apply(*task.OpIndex(*op), state);
@@ -90,8 +91,8 @@ TEST(SequencerTest, ACorrectProcedureRunsExactlyAsGiven) {
   ASSERT_TRUE(tasks.ok());
   for (const Task& task : *tasks) {
     for (const WorldState& s : task.hidden_states()) {
-      for (const Sequence& k : task.optimal_for(s)) {
-        const Episode e = RunEpisode(task, s, k, ProcedureSource::kRecalled);
+      for (const Procedure& k : task.optimal_for(s)) {
+        const Episode e = RunEpisode(task, s, k, ProcedureOrigin::kRecalled);
         EXPECT_TRUE(e.success);
         EXPECT_EQ(e.ops, static_cast<int>(k.size())) << task.name();
         EXPECT_EQ(e.failures, 0);
@@ -104,7 +105,7 @@ TEST(SequencerTest, ProbeThenRecoverCostsThePaperSequence) {
   const Task mw = *BuiltinTask("microwave");
   const WorldState latched = mw.hidden_states()[1];
   ASSERT_EQ(mw.DescribeState(latched)["latched"], true);
-  SoftBiasSequencer seq(mw, {"open-door"}, ProcedureSource::kProbe);
+  SoftBiasSequencer seq(mw, {"open-door"}, ProcedureOrigin::kProbe);
   WorldState state = latched;
   std::vector<std::string> ran;
   while (auto op = seq.Next()) {
@@ -125,12 +126,12 @@ TEST(SequencerTest, TrustedProcedureSurvivesASlippedGrasp) {
   // The recalled [open-door] slips once; the re-attempt succeeds and the
   // sequencer never releases a latch it knows is free.
   const Episode recalled =
-      RunEpisode(mw, free, {"open-door"}, ProcedureSource::kRecalled, {0});
+      RunEpisode(mw, free, {"open-door"}, ProcedureOrigin::kRecalled, {0});
   EXPECT_TRUE(recalled.success);
   EXPECT_EQ(recalled.ops, 2);
   // An untrusted probe reads the same failure as evidence of the latch.
   const Episode probe =
-      RunEpisode(mw, free, {"open-door"}, ProcedureSource::kProbe, {0});
+      RunEpisode(mw, free, {"open-door"}, ProcedureOrigin::kProbe, {0});
   EXPECT_TRUE(probe.success);
   EXPECT_EQ(probe.ops, 3);
 }
@@ -139,14 +140,14 @@ TEST(SequencerTest, IntegerTurnsRecoveredOneTwistAtATime) {
   const Task pen = *BuiltinTask("pen");
   for (const WorldState& s : pen.hidden_states()) {
     const Episode e =
-        RunEpisode(pen, s, pen.probes().front(), ProcedureSource::kProbe);
+        RunEpisode(pen, s, pen.probes().front(), ProcedureOrigin::kProbe);
     EXPECT_TRUE(e.success) << pen.DescribeState(s).dump();
   }
 }
 
 TEST(SequencerTest, TimesOutAfterTheOpBudget) {
   const Task mw = *BuiltinTask("microwave");
-  SoftBiasSequencer seq(mw, {"open-door"}, ProcedureSource::kProbe,
+  SoftBiasSequencer seq(mw, {"open-door"}, ProcedureOrigin::kProbe,
                         SequencerOptions{.max_ops = 3});
   int ops = 0;
   while (auto op = seq.Next()) {

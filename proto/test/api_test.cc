@@ -244,7 +244,7 @@ TEST(ApiTest, EncounterRegionsAreStoredByFrame) {
 
 TEST(ApiTest, ProcedureOverride) {
   EXPECT_EQ(*ParseProcedureOverride({{"procedure", {"open-door"}}}, {}),
-            Sequence{"open-door"});
+            Procedure{"open-door"});
   EXPECT_FALSE(ParseProcedureOverride({{"procedure", json::array()}}, {}).ok());
   EXPECT_FALSE(ParseProcedureOverride({{"procedure", "open-door"}}, {}).ok());
 }

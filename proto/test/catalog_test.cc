@@ -18,7 +18,7 @@ namespace {
 // uncovering first encounter produces.
 std::vector<ExecutedOp> ProbeThenRecover(const Task& task,
                                          const WorldState& start,
-                                         const Sequence& probe) {
+                                         const Procedure& probe) {
   std::vector<ExecutedOp> log;
   WorldState state = start;
   for (const std::string& op : probe) {
@@ -51,7 +51,7 @@ TEST(CatalogTest, ShipsThePaperTasksAndAdaManipsOthers) {
 TEST(CatalogTest, PaperTasksMatchTheTableOfProcedureSets) {
   StatusOr<std::vector<Task>> tasks = BuiltinTasks();
   ASSERT_TRUE(tasks.ok());
-  std::map<std::string, std::pair<std::vector<Sequence>, Sequence>> table = {
+  std::map<std::string, std::pair<std::vector<Procedure>, Procedure>> table = {
       {"microwave",
        {{{"open-door"}, {"release-latch", "open-door"}}, {"open-door"}}},
       {"door",
@@ -75,7 +75,7 @@ TEST(CatalogTest, DistilledProcedureIsOptimalFromEveryHiddenState) {
   StatusOr<std::vector<Task>> tasks = BuiltinTasks();
   ASSERT_TRUE(tasks.ok());
   for (const Task& task : *tasks) {
-    for (const Sequence& probe : task.probes()) {
+    for (const Procedure& probe : task.probes()) {
       for (const WorldState& s : task.hidden_states()) {
         const std::string where =
             task.name() + " " + task.DescribeState(s).dump();

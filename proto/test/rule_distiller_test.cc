@@ -24,7 +24,7 @@ TEST(RuleDistillerTest, FailedProbeRevealsTheLatch) {
   const auto d = DistillOutcomes(
       mw, {{"open-door", F}, {"release-latch", S}, {"open-door", S}});
   ASSERT_TRUE(d.revealed) << d.reason;
-  EXPECT_EQ(d.procedure, (Sequence{"release-latch", "open-door"}));
+  EXPECT_EQ(d.procedure, (Procedure{"release-latch", "open-door"}));
   EXPECT_EQ(d.consistent.size(), 1u);
 }
 
@@ -34,7 +34,7 @@ TEST(RuleDistillerTest, RevelationNotCompletionDecides) {
   const Task mw = Load("microwave");
   const auto d = DistillOutcomes(mw, {{"open-door", F}});
   ASSERT_TRUE(d.revealed);
-  EXPECT_EQ(d.procedure, (Sequence{"release-latch", "open-door"}));
+  EXPECT_EQ(d.procedure, (Procedure{"release-latch", "open-door"}));
 }
 
 TEST(RuleDistillerTest, ARedundantButSuccessfulRunRevealsNothing) {
@@ -51,7 +51,7 @@ TEST(RuleDistillerTest, FailureContradictedBySameOpIsNoise) {
   const auto d = DistillOutcomes(mw, {{"open-door", F}, {"open-door", S}});
   ASSERT_TRUE(d.revealed) << d.reason;
   EXPECT_EQ(d.noise, std::vector<size_t>{0});
-  EXPECT_EQ(d.procedure, Sequence{"open-door"});
+  EXPECT_EQ(d.procedure, Procedure{"open-door"});
 }
 
 TEST(RuleDistillerTest, FailureFollowedByAStateChangeIsEvidence) {
@@ -61,7 +61,7 @@ TEST(RuleDistillerTest, FailureFollowedByAStateChangeIsEvidence) {
       {{"turn-clockwise", F}, {"turn-counterclockwise", S}, {"open-door", S}});
   ASSERT_TRUE(d.revealed);
   EXPECT_TRUE(d.noise.empty());
-  EXPECT_EQ(d.procedure, (Sequence{"turn-counterclockwise", "open-door"}));
+  EXPECT_EQ(d.procedure, (Procedure{"turn-counterclockwise", "open-door"}));
 }
 
 TEST(RuleDistillerTest, UnknownOutcomesAreNotEvidence) {
@@ -69,7 +69,7 @@ TEST(RuleDistillerTest, UnknownOutcomesAreNotEvidence) {
   EXPECT_FALSE(DistillOutcomes(mw, {{"open-door", U}}).revealed);
   const auto d = DistillOutcomes(mw, {{"open-door", U}, {"open-door", F}});
   ASSERT_TRUE(d.revealed);
-  EXPECT_EQ(d.procedure, (Sequence{"release-latch", "open-door"}));
+  EXPECT_EQ(d.procedure, (Procedure{"release-latch", "open-door"}));
 }
 
 TEST(RuleDistillerTest, ContradictoryLogIsNotRevealed) {
@@ -88,7 +88,7 @@ TEST(RuleDistillerTest, IntegerTurnCountIsRecovered) {
                                        {"twist-cap", S},
                                        {"pull-cap", S}});
   ASSERT_TRUE(d.revealed) << d.reason;
-  EXPECT_EQ(d.procedure, (Sequence{"twist-cap", "twist-cap", "pull-cap"}));
+  EXPECT_EQ(d.procedure, (Procedure{"twist-cap", "twist-cap", "pull-cap"}));
 }
 
 TEST(RuleDistillerTest, PartialRevelationOfTwoVariables) {
@@ -112,7 +112,8 @@ TEST(RuleDistillerTest, NarrowedStartCandidatesForPersistingState) {
                                   {"pull-door", S}},
                                  unlocked);
   ASSERT_TRUE(d.revealed) << d.reason;
-  EXPECT_EQ(d.procedure, (Sequence{"turn-handle", "turn-handle", "pull-door"}));
+  EXPECT_EQ(d.procedure,
+            (Procedure{"turn-handle", "turn-handle", "pull-door"}));
 }
 
 }  // namespace

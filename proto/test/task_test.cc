@@ -46,12 +46,12 @@ TEST(TaskTest, ExecutionStopsAtTheGoal) {
 TEST(TaskTest, KappaPerHiddenStateMatchesThePaper) {
   const Task mw = Load("microwave");
   EXPECT_EQ(mw.optimal_for(State(mw, {{"latched", false}})),
-            std::vector<Sequence>{{"open-door"}});
+            std::vector<Procedure>{{"open-door"}});
   EXPECT_EQ(mw.optimal_for(State(mw, {{"latched", true}})),
-            (std::vector<Sequence>{{"release-latch", "open-door"}}));
+            (std::vector<Procedure>{{"release-latch", "open-door"}}));
   const Task door = Load("door");
   EXPECT_EQ(door.optimal_for(State(door, {{"turns_clockwise", false}})),
-            (std::vector<Sequence>{{"turn-counterclockwise", "open-door"}}));
+            (std::vector<Procedure>{{"turn-counterclockwise", "open-door"}}));
 }
 
 TEST(TaskTest, RedundancyCountsDroppableOps) {
@@ -74,7 +74,7 @@ TEST(TaskTest, TrainingConditionsMatchThePaperTable) {
   struct Row {
     std::string task;
     std::vector<ExecutedOp> log;
-    std::vector<Sequence> expected;
+    std::vector<Procedure> expected;
   };
   const Outcome F = Outcome::kFailed, S = Outcome::kSucceeded;
   const std::vector<Row> rows = {
@@ -98,7 +98,7 @@ TEST(TaskTest, TrainingConditionsMatchThePaperTable) {
   // Without a retry the condition is the sequence itself.
   EXPECT_EQ(Load("microwave")
                 .training_conditions({{"release-latch", S}, {"open-door", S}}),
-            (std::vector<Sequence>{{"release-latch", "open-door"}}));
+            (std::vector<Procedure>{{"release-latch", "open-door"}}));
 }
 
 TEST(TaskTest, PaperProbesAreUncoveringAndOthersAreNot) {
@@ -115,15 +115,15 @@ TEST(TaskTest, IntegerTurnsAreStoredExactly) {
   const Task pen = Load("pen");
   // Derived: one procedure per hidden turn count.
   EXPECT_EQ(pen.procedures(),
-            (std::vector<Sequence>{{"pull-cap"},
-                                   {"twist-cap", "pull-cap"},
-                                   {"twist-cap", "twist-cap", "pull-cap"}}));
+            (std::vector<Procedure>{{"pull-cap"},
+                                    {"twist-cap", "pull-cap"},
+                                    {"twist-cap", "twist-cap", "pull-cap"}}));
   EXPECT_EQ(pen.optimal_for(State(pen, {{"turns_needed", 2}})),
-            (std::vector<Sequence>{{"twist-cap", "twist-cap", "pull-cap"}}));
+            (std::vector<Procedure>{{"twist-cap", "twist-cap", "pull-cap"}}));
   // No candidate uncovers N, so the probe interleaves pulls and twists.
   ASSERT_EQ(pen.probes().size(), 1u);
   EXPECT_TRUE(pen.IsUncovering(pen.probes()[0]));
-  EXPECT_EQ(pen.probes()[0], (Sequence{"pull-cap", "twist-cap", "pull-cap"}));
+  EXPECT_EQ(pen.probes()[0], (Procedure{"pull-cap", "twist-cap", "pull-cap"}));
 }
 
 TEST(TaskTest, OrderImmaterialOpsGiveSeveralOptimalProcedures) {
@@ -141,7 +141,7 @@ TEST(TaskTest, OrderImmaterialOpsGiveSeveralOptimalProcedures) {
   ASSERT_TRUE(task.ok()) << task.status().ToString();
   const auto kappa =
       task->optimal_for(State(*task, {{"top", true}, {"bottom", true}}));
-  EXPECT_EQ(kappa, (std::vector<Sequence>{
+  EXPECT_EQ(kappa, (std::vector<Procedure>{
                        {"release-top", "release-bottom", "open-lid"},
                        {"release-bottom", "release-top", "open-lid"}}));
   // Outcomes cannot tell which single latch is engaged, so no probe
@@ -157,8 +157,8 @@ TEST(TaskTest, PersistingVariablesCarryOverToTheNextEncounter) {
   const Task safe = Load("safe");
   const WorldState locked =
       State(safe, {{"locked", true}, {"turns_needed", 2}});
-  const Sequence run = {"turn-handle", "enter-code", "turn-handle",
-                        "turn-handle", "pull-door"};
+  const Procedure run = {"turn-handle", "enter-code", "turn-handle",
+                         "turn-handle", "pull-door"};
   std::vector<ExecutedOp> log;
   for (const std::string& op : run) log.push_back({op, Outcome::kSucceeded});
   log[0].outcome = Outcome::kFailed;  // the handle did not move: locked
@@ -172,7 +172,7 @@ TEST(TaskTest, PersistingVariablesCarryOverToTheNextEncounter) {
                                                             {"open", false}}));
   EXPECT_EQ(
       safe.optimal_for(next),
-      (std::vector<Sequence>{{"turn-handle", "turn-handle", "pull-door"}}));
+      (std::vector<Procedure>{{"turn-handle", "turn-handle", "pull-door"}}));
 }
 
 TEST(TaskTest, DerivedSetsForTwoHiddenVariables) {

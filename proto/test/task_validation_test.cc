@@ -136,8 +136,8 @@ TEST(TaskValidationTest, OmittedSetsAreDerived) {
   ASSERT_TRUE(task.ok()) << task.status().ToString();
   EXPECT_EQ(
       task->procedures(),
-      (std::vector<Sequence>{{"open-door"}, {"release-latch", "open-door"}}));
-  EXPECT_EQ(task->probes(), std::vector<Sequence>{{"open-door"}});
+      (std::vector<Procedure>{{"open-door"}, {"release-latch", "open-door"}}));
+  EXPECT_EQ(task->probes(), std::vector<Procedure>{{"open-door"}});
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 namespace iom::sim {
 namespace {
 
-using policy::ProcedureSource;
+using policy::ProcedureOrigin;
 
 double Ratio(double a, double b) { return b > 0 ? a / b : 0.0; }
 
@@ -40,8 +40,8 @@ Evaluator::Evaluator(EvalConfig config, client::Client* client)
 
 Evaluator::EpisodeOutcome Evaluator::Play(const Task& task,
                                           const WorldState& start,
-                                          const Sequence& k,
-                                          ProcedureSource source,
+                                          const Procedure& k,
+                                          ProcedureOrigin source,
                                           std::mt19937_64& rng) const {
   policy::SoftBiasSequencer sequencer(
       task, k, source, policy::SequencerOptions{.max_ops = config_.max_ops});
@@ -74,7 +74,8 @@ void Evaluator::Record(VariantStats& s, int index,
   }
 }
 
-Sequence Evaluator::ChooseRandom(const Task& task, std::mt19937_64& rng) const {
+Procedure Evaluator::ChooseRandom(const Task& task,
+                                  std::mt19937_64& rng) const {
   const auto& ks = task.procedures();
   return ks[rng() % ks.size()];
 }
@@ -89,11 +90,11 @@ void Evaluator::RunOfflineVariant(const Task& task,
     for (const SimInstance& inst : world) {
       std::mt19937_64 rng(MixSeed(config_.seed, inst.index, e, 11));
       const bool gt = variant == "GT";
-      const Sequence k = gt ? task.optimal_for(starts[inst.index]).front()
-                            : ChooseRandom(task, rng);
+      const Procedure k = gt ? task.optimal_for(starts[inst.index]).front()
+                             : ChooseRandom(task, rng);
       const EpisodeOutcome out =
           Play(task, starts[inst.index], k,
-               gt ? ProcedureSource::kOracle : ProcedureSource::kRandom, rng);
+               gt ? ProcedureOrigin::kOracle : ProcedureOrigin::kRandom, rng);
       Record(stats, e, out);
       starts[inst.index] = task.NextEncounterStart(inst.start, out.left);
     }

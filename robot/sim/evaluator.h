@@ -45,7 +45,7 @@ struct EvalConfig {
   std::string robot_id = "iom-sim";
 };
 
-struct Recognition {
+struct RecognitionTally {
   int true_hits = 0;     // recalled this very instance
   int misses = 0;        // a known instance not recognised
   int false_hits = 0;    // recalled another instance (or an unknown one)
@@ -64,7 +64,7 @@ struct VariantStats {
   int recalled = 0;  // IOM: encounters that got a stored procedure
   int wrong_injected = 0;
   int errors = 0;  // IOM: daemon calls that failed
-  Recognition recognition;
+  RecognitionTally recognition;
   std::vector<double> recall_ms;
 
   double RepeatOps() const;
@@ -94,10 +94,10 @@ class Evaluator {
     WorldState left;
   };
   EpisodeOutcome Play(const Task& task, const WorldState& start,
-                      const Sequence& k, policy::ProcedureSource source,
+                      const Procedure& k, policy::ProcedureOrigin source,
                       std::mt19937_64& rng) const;
   void Record(VariantStats& stats, int index, const EpisodeOutcome& e) const;
-  Sequence ChooseRandom(const Task& task, std::mt19937_64& rng) const;
+  Procedure ChooseRandom(const Task& task, std::mt19937_64& rng) const;
   void RunOfflineVariant(const Task& task, const std::vector<SimInstance>& world,
                          const std::string& variant, VariantStats& stats);
   void RunIom(const Task& task, const std::vector<SimInstance>& world,

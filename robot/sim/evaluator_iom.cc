@@ -11,16 +11,7 @@
 namespace iom::sim {
 namespace {
 
-using policy::ProcedureSource;
-
-client::Outcome ToClient(Outcome o) {
-  switch (o) {
-    case Outcome::kSucceeded: return client::Outcome::kSucceeded;
-    case Outcome::kFailed: return client::Outcome::kFailed;
-    case Outcome::kUnknown: break;
-  }
-  return client::Outcome::kUnknown;
-}
+using policy::ProcedureOrigin;
 
 // Which daemon instances each simulated instance became (a missed
 // recognition creates another), to score recognition.
@@ -30,7 +21,8 @@ class IdentityBook {
     owner_[daemon] = sim;
     known_.insert(sim);
   }
-  void Score(const client::RecallResult& r, int sim, Recognition& out) const {
+  void Score(const client::RecallResult& r, int sim,
+             RecognitionTally& out) const {
     const bool known = known_.count(sim) > 0;
     if (!r.hit) {
       ++(known ? out.misses : out.true_rejects);
@@ -74,20 +66,20 @@ void Evaluator::RunIom(const Task& task, const std::vector<SimInstance>& world,
       stats.recall_ms.push_back(std::chrono::duration<double, std::milli>(
                                     std::chrono::steady_clock::now() - t0)
                                     .count());
-      Sequence k = task.probes().front();
-      ProcedureSource source = ProcedureSource::kProbe;
+      Procedure k = task.probes().front();
+      ProcedureOrigin source = ProcedureOrigin::kProbe;
       if (!recall.ok()) {
         ++stats.errors;  // the robot falls back to probing
       } else {
         book.Score(*recall, inst.index, stats.recognition);
         k = recall->procedure;
         if (recall->kind == "recalled") {
-          source = ProcedureSource::kRecalled;
+          source = ProcedureOrigin::kRecalled;
           ++stats.recalled;
           std::uniform_real_distribution<double> unit(0, 1);
           if (config_.wrong_rate > 0 && unit(rng) < config_.wrong_rate &&
               task.procedures().size() > 1) {
-            Sequence wrong = k;
+            Procedure wrong = k;
             while (wrong == k) wrong = ChooseRandom(task, rng);
             k = wrong;
             ++stats.wrong_injected;
@@ -111,9 +103,7 @@ void Evaluator::RunIom(const Task& task, const std::vector<SimInstance>& world,
             Render(inst.appearance, view, RenderStateOf(task, out.left)),
             view.jpeg_quality));
       }
-      for (const ExecutedOp& op : out.log) {
-        post.operations.push_back({op.op, ToClient(op.outcome)});
-      }
+      post.operations = out.log;
       post.success = out.success;
       post.conditioned_on = k;
       client::Result<client::EncounterResult> posted =

@@ -68,7 +68,7 @@ void Panel(cv::Mat& img, const TaskReport& t, cv::Rect box) {
     Text(img, label, {box.x + 10, box.br().y - 84 + 16 * row}, 0.42, color);
     ++row;
     if (name == "IOM" && s.recognition.true_hits + s.recognition.misses > 0) {
-      const Recognition& rec = s.recognition;
+      const RecognitionTally& rec = s.recognition;
       Text(img,
            "recognition: " + std::to_string(rec.true_hits) + " hits, " +
                std::to_string(rec.misses) + " misses, " +

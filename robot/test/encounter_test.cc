@@ -96,8 +96,8 @@ TEST_F(RobotEncounterTest, DryRunProbesThenRecallsWithoutProbing) {
 
   ScriptedExecutor first_exec(*script, "latched");
   const EncounterReport first = Run(&first_exec, /*max_frames=*/2);
-  EXPECT_EQ(first.source, policy::ProcedureSource::kProbe);
-  EXPECT_EQ(first.procedure, Sequence{"open-door"});
+  EXPECT_EQ(first.source, policy::ProcedureOrigin::kProbe);
+  EXPECT_EQ(first.procedure, Procedure{"open-door"});
   EXPECT_EQ(first.operations, Ops({{"open-door", Outcome::kFailed},
                                    {"release-latch", Outcome::kSucceeded},
                                    {"open-door", Outcome::kSucceeded}}));
@@ -105,7 +105,8 @@ TEST_F(RobotEncounterTest, DryRunProbesThenRecallsWithoutProbing) {
   ASSERT_EQ(first.delivery, Delivery::kDelivered) << first.post_error;
   EXPECT_EQ(first.posted->distillation, "done");
   ASSERT_TRUE(first.posted->procedure.has_value());
-  EXPECT_EQ(*first.posted->procedure, (Sequence{"release-latch", "open-door"}));
+  EXPECT_EQ(*first.posted->procedure,
+            (Procedure{"release-latch", "open-door"}));
   EXPECT_EQ(first.frames, 2);  // three ops, at most two frames
   auto stored = client_->GetEncounter(first.posted->encounter_id);
   ASSERT_TRUE(stored.ok());
@@ -117,7 +118,7 @@ TEST_F(RobotEncounterTest, DryRunProbesThenRecallsWithoutProbing) {
   ASSERT_TRUE(second.recall.has_value()) << second.recall_error;
   EXPECT_EQ(second.recall->kind, "recalled");
   EXPECT_EQ(second.recall->instance_id, first.posted->instance_id);
-  EXPECT_EQ(second.source, policy::ProcedureSource::kRecalled);
+  EXPECT_EQ(second.source, policy::ProcedureOrigin::kRecalled);
   EXPECT_EQ(second.operations, Ops({{"release-latch", Outcome::kSucceeded},
                                     {"open-door", Outcome::kSucceeded}}));
   EXPECT_TRUE(second.goal_reached);

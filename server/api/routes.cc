@@ -181,7 +181,7 @@ void InstanceRoutes(http::HttpServer& server, const ApiContext& ctx) {
                  if (!id.ok()) return Fail(id.status(), req);
                  StatusOr<json> body = JsonBody(req);
                  if (!body.ok()) return Fail(body.status(), req);
-                 StatusOr<Sequence> procedure =
+                 StatusOr<Procedure> procedure =
                      ParseProcedureOverride(*body, {});
                  if (!procedure.ok()) return Fail(procedure.status(), req);
                  return Answer(memory->OverrideProcedure(

@@ -26,9 +26,10 @@ std::string_view VlmModeName(VlmMode mode) {
   return "never";
 }
 
-DistillPlan Plan(const Task& task, const std::vector<ExecutedOp>& log,
-                 const std::vector<WorldState>& start_candidates, VlmMode mode,
-                 bool vlm_available) {
+DistillPlan PlanDistillation(const Task& task,
+                             const std::vector<ExecutedOp>& log,
+                             const std::vector<WorldState>& start_candidates,
+                             VlmMode mode, bool vlm_available) {
   DistillPlan plan;
   const bool has_outcomes = std::any_of(
       log.begin(), log.end(),

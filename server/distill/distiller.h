@@ -7,8 +7,8 @@
 //   always   – the VLM decides; the rule distiller, when it can, is kept for
 //              comparison (disagreements are logged and counted)
 //
-// Plan() is synchronous and cheap (the rule distiller); the VLM runs later in
-// a durable job through VlmDistiller::Distill.
+// PlanDistillation() is synchronous and cheap (the rule distiller); the VLM
+// runs later in a durable job through VlmDistiller::Distill.
 //
 // Thread-safety: VlmDistiller is safe to share (its VlmClient is).
 #ifndef IOM_SERVER_DISTILL_DISTILLER_H_
@@ -44,9 +44,10 @@ struct DistillPlan {
 
 // Decides how to distil an encounter with `log`. `vlm_available` is false
 // when no VLM is configured.
-DistillPlan Plan(const Task& task, const std::vector<ExecutedOp>& log,
-                 const std::vector<WorldState>& start_candidates, VlmMode mode,
-                 bool vlm_available);
+DistillPlan PlanDistillation(const Task& task,
+                             const std::vector<ExecutedOp>& log,
+                             const std::vector<WorldState>& start_candidates,
+                             VlmMode mode, bool vlm_available);
 
 struct VlmEncounter {
   std::vector<std::string> frames;  // encoded JPEG/PNG, time order
@@ -55,7 +56,7 @@ struct VlmEncounter {
 };
 
 struct VlmDistillation {
-  Sequence procedure;
+  Procedure procedure;
   std::string model;
 };
 

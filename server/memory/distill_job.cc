@@ -22,11 +22,11 @@ class DistillJobHandler : public jobs::JobHandler {
   struct Loaded {
     store::EncounterRecord encounter;
     distill::VlmEncounter input;
-    std::optional<Sequence> ran;
+    std::optional<Procedure> ran;
   };
   StatusOr<Loaded> Load(int64_t encounter_id);
   void CompareWithRule(const Task& task, const Loaded& loaded,
-                       const Sequence& vlm_answer);
+                       const Procedure& vlm_answer);
 
   MemoryService& s_;
 };
@@ -66,9 +66,9 @@ StatusOr<DistillJobHandler::Loaded> DistillJobHandler::Load(
     StatusOr<std::string> jpeg = recog::NormalizeToJpeg(frame, 640, 85, limits);
     if (jpeg.ok()) out.input.frames.push_back(std::move(jpeg).value());
   }
-  std::optional<Sequence> conditioned;
+  std::optional<Procedure> conditioned;
   if (body.contains("conditioned_on") && body["conditioned_on"].is_array()) {
-    conditioned = body["conditioned_on"].get<Sequence>();
+    conditioned = body["conditioned_on"].get<Procedure>();
   }
   if (recall && recall->kind == store::RecallKind::kRecalled &&
       (!conditioned || *conditioned == recall->procedure)) {
@@ -78,7 +78,7 @@ StatusOr<DistillJobHandler::Loaded> DistillJobHandler::Load(
 }
 
 void DistillJobHandler::CompareWithRule(const Task& task, const Loaded& loaded,
-                                        const Sequence& vlm_answer) {
+                                        const Procedure& vlm_answer) {
   const RuleDistillation rule = DistillOutcomes(task, loaded.input.operations);
   if (!rule.revealed || rule.procedure == vlm_answer) return;
   ++s_.stats_.vlm_rule_disagreements;

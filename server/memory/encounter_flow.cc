@@ -30,12 +30,12 @@ StatusOr<MemoryService::EncounterReply> EncounterFlow::Run() {
 
 Status EncounterFlow::Validate() {
   IOM_ASSIGN_OR_RETURN(task_, s_.FindTask(req_.task));
-  Sequence ops;
+  Procedure ops;
   for (const ExecutedOp& op : req_.operations) ops.push_back(op.op);
-  IOM_RETURN_IF_ERROR(task_->ValidateSequence(ops, "operations"));
+  IOM_RETURN_IF_ERROR(task_->ValidateProcedure(ops, "operations"));
   if (req_.conditioned_on) {
     IOM_RETURN_IF_ERROR(
-        task_->ValidateSequence(*req_.conditioned_on, "conditioned_on"));
+        task_->ValidateProcedure(*req_.conditioned_on, "conditioned_on"));
   }
   // Every image is checked (magic bytes, header dimensions, the region
   // against the frame) before anything is stored: a bad frame rejects the
@@ -190,14 +190,15 @@ void EncounterFlow::Distil() {
   }
   const bool vlm = s_.vlm_distiller_ != nullptr;
   if (expected) {
-    plan_ = distill::Plan(task, req_.operations, {*expected},
-                          s_.config_.vlm_distill, vlm);
+    plan_ = distill::PlanDistillation(task, req_.operations, {*expected},
+                                      s_.config_.vlm_distill, vlm);
   }
   // Without an expectation, or when the outcomes contradict it (someone
   // re-locked the cabinet), every hidden state is possible.
   if (!expected || (plan_.rule_ran && plan_.rule.consistent.empty())) {
-    plan_ = distill::Plan(task, req_.operations, task.hidden_states(),
-                          s_.config_.vlm_distill, vlm);
+    plan_ =
+        distill::PlanDistillation(task, req_.operations, task.hidden_states(),
+                                  s_.config_.vlm_distill, vlm);
   }
   switch (plan_.action) {
     case distill::DistillPlan::Action::kDone:

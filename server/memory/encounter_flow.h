@@ -60,7 +60,7 @@ class EncounterFlow {
   std::string resolved_by_ = "new";
   bool created_instance_ = false;
   std::optional<store::ProcedureRecord> current_;
-  std::optional<Sequence> ran_;  // the memory's procedure the robot ran
+  std::optional<Procedure> ran_;  // the memory's procedure the robot ran
   std::vector<WorldState> start_candidates_;
   distill::DistillPlan plan_;
   std::optional<ProcedureDecision> decision_;

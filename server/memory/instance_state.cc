@@ -34,8 +34,8 @@ std::optional<WorldState> ExpectedStart(const Task& task,
   return task.NextEncounterStart(*state.start, *state.left);
 }
 
-Sequence ProcedureToRecall(const Task& task,
-                           const store::ProcedureRecord& record) {
+Procedure ProcedureToRecall(const Task& task,
+                            const store::ProcedureRecord& record) {
   if (!task.any_variable_persists() ||
       record.source == store::ProcedureSource::kManual) {
     return record.procedure;
@@ -43,7 +43,7 @@ Sequence ProcedureToRecall(const Task& task,
   const std::optional<WorldState> next =
       ExpectedStart(task, DecodeInstanceState(task, record.state));
   if (!next) return record.procedure;
-  const std::vector<Sequence> kappa = task.optimal_for(*next);
+  const std::vector<Procedure> kappa = task.optimal_for(*next);
   return kappa.empty() ? record.procedure : kappa.front();
 }
 

@@ -29,8 +29,8 @@ std::optional<WorldState> ExpectedStart(const Task& task,
 
 // What to recall: κ of the expected start for tasks with persisting
 // variables (falling back to the stored K̂), the stored K̂ otherwise.
-Sequence ProcedureToRecall(const Task& task,
-                           const store::ProcedureRecord& record);
+Procedure ProcedureToRecall(const Task& task,
+                            const store::ProcedureRecord& record);
 
 }  // namespace iom::memory
 

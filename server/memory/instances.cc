@@ -134,9 +134,9 @@ StatusOr<json> MemoryService::GetHistory(
 
 StatusOr<json> MemoryService::OverrideProcedure(int64_t id,
                                                 const std::string& task_name,
-                                                const Sequence& procedure) {
+                                                const Procedure& procedure) {
   IOM_ASSIGN_OR_RETURN(std::shared_ptr<const Task> task, FindTask(task_name));
-  IOM_RETURN_IF_ERROR(task->ValidateSequence(procedure, "procedure"));
+  IOM_RETURN_IF_ERROR(task->ValidateProcedure(procedure, "procedure"));
   const bool completes_somewhere =
       std::any_of(task->hidden_states().begin(), task->hidden_states().end(),
                   [&](const WorldState& s) {

@@ -123,7 +123,7 @@ class MemoryService {
                                       const std::optional<std::string>& task);
   StatusOr<nlohmann::json> OverrideProcedure(int64_t id,
                                              const std::string& task,
-                                             const Sequence& procedure);
+                                             const Procedure& procedure);
   Status DeleteInstance(int64_t id);
 
   // The operator's views (inspect.cc; docs/api.md, docs/ui.md).

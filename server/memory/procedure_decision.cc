@@ -6,11 +6,11 @@
 namespace iom::memory {
 namespace {
 
-bool Contains(const std::vector<Sequence>& set, const Sequence& seq) {
+bool Contains(const std::vector<Procedure>& set, const Procedure& seq) {
   return std::find(set.begin(), set.end(), seq) != set.end();
 }
 
-std::string Text(const Sequence& seq) { return nlohmann::json(seq).dump(); }
+std::string Text(const Procedure& seq) { return nlohmann::json(seq).dump(); }
 
 store::ProcedureChange Change(const std::string& task,
                               const DistilledProcedure& d, std::string reason,
@@ -31,7 +31,7 @@ store::ProcedureChange Change(const std::string& task,
 ProcedureDecision DecideProcedure(
     const std::string& task,
     const std::optional<store::ProcedureRecord>& current,
-    const std::optional<Sequence>& ran, const DistilledProcedure& distilled,
+    const std::optional<Procedure>& ran, const DistilledProcedure& distilled,
     int ambiguity_threshold, int64_t encounter_id) {
   ProcedureDecision out;
   const std::string enc = "encounter " + std::to_string(encounter_id);
@@ -43,7 +43,7 @@ ProcedureDecision DecideProcedure(
     return out;
   }
   out.flags = {current->contradictions, current->ambiguous, distilled.state};
-  const Sequence& judged = ran.value_or(current->procedure);
+  const Procedure& judged = ran.value_or(current->procedure);
   if (Contains(distilled.optimal, judged)) {
     out.kind = ProcedureDecision::Kind::kFlagsOnly;
     out.reason = enc + " agrees with the stored procedure";
@@ -78,7 +78,7 @@ ProcedureDecision DecideProcedure(
 
 StatusOr<ProcedureDecision> ApplyDistilled(
     store::WriteTxn& txn, const std::string& task, int64_t instance_id,
-    const std::optional<Sequence>& ran, const DistilledProcedure& distilled,
+    const std::optional<Procedure>& ran, const DistilledProcedure& distilled,
     int ambiguity_threshold, int64_t encounter_id) {
   IOM_ASSIGN_OR_RETURN(std::optional<store::ProcedureRecord> current,
                        txn.GetProcedure(instance_id, task));

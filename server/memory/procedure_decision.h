@@ -27,8 +27,8 @@
 namespace iom::memory {
 
 struct DistilledProcedure {
-  Sequence procedure;             // K̂
-  std::vector<Sequence> optimal;  // κ(revealed state); {K̂} for the VLM
+  Procedure procedure;             // K̂
+  std::vector<Procedure> optimal;  // κ(revealed state); {K̂} for the VLM
   store::ProcedureSource source = store::ProcedureSource::kRule;
   std::string model;
   std::string reason;  // the distiller's
@@ -42,20 +42,20 @@ struct ProcedureDecision {
   store::ProcedureFlags flags;    // for kSet (applied after) and kFlagsOnly
   bool self_correction = false;
   bool marked_ambiguous = false;
-  std::optional<Sequence> previous;
+  std::optional<Procedure> previous;
   std::string reason;  // for people: why this decision
 };
 
 ProcedureDecision DecideProcedure(
     const std::string& task,
     const std::optional<store::ProcedureRecord>& current,
-    const std::optional<Sequence>& ran, const DistilledProcedure& distilled,
+    const std::optional<Procedure>& ran, const DistilledProcedure& distilled,
     int ambiguity_threshold, int64_t encounter_id);
 
 // Reads the current record inside `txn`, decides, and writes the decision.
 StatusOr<ProcedureDecision> ApplyDistilled(
     store::WriteTxn& txn, const std::string& task, int64_t instance_id,
-    const std::optional<Sequence>& ran, const DistilledProcedure& distilled,
+    const std::optional<Procedure>& ran, const DistilledProcedure& distilled,
     int ambiguity_threshold, int64_t encounter_id);
 
 }  // namespace iom::memory

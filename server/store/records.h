@@ -15,12 +15,12 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/procedure.h"
 #include "proto/status.h"
 
 namespace iom::store {
 
-// Op names in execution order.
-using Procedure = std::vector<std::string>;
+// Procedure (op names in execution order): proto/procedure.h.
 
 // Who produced a procedure.
 enum class ProcedureSource { kRule, kVlm, kManual };

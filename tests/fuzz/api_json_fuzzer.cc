@@ -36,7 +36,7 @@ int FuzzApiJson(const uint8_t* data, size_t size) {
       const std::string stored = EncounterBodyJson(*encounter).dump();
       IOM_FUZZ_CHECK(ParseJsonBounded(stored, 32).ok());
     }
-    StatusOr<Sequence> procedure = ParseProcedureOverride(*body, l);
+    StatusOr<Procedure> procedure = ParseProcedureOverride(*body, l);
     if (procedure.ok()) IOM_FUZZ_CHECK(!procedure->empty());
   }
   if (body->is_object()) {

@@ -27,7 +27,7 @@ void Exercise(const Task& task, const uint8_t* data, size_t size) {
     op.outcome = static_cast<Outcome>((data[i] >> 4) % 3);
     log.push_back(op);
   }
-  Sequence seq;
+  Procedure seq;
   for (const ExecutedOp& op : log) seq.push_back(op.op);
   for (const WorldState& s : task.hidden_states()) {
     (void)task.optimal_for(s);
@@ -40,7 +40,7 @@ void Exercise(const Task& task, const uint8_t* data, size_t size) {
     IOM_FUZZ_CHECK(parsed.ok() && *parsed == left);
   }
   (void)task.training_conditions(log);
-  for (const Sequence& probe : task.probes()) (void)task.IsUncovering(probe);
+  for (const Procedure& probe : task.probes()) (void)task.IsUncovering(probe);
 }
 
 }  // namespace

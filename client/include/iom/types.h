@@ -19,9 +19,19 @@
 #include <string>
 #include <vector>
 
+// proto/procedure.h, copied here by the build and installed with the
+// client: the one vocabulary of iomd and its clients.
+#include "iom/procedure.h"
+
 namespace iom::client {
 
-using Procedure = std::vector<std::string>;
+// The shared vocabulary (proto/procedure.h): a procedure is a list of op
+// names; ExecutedOp and Outcome are the encounter log's.
+using ::iom::ExecutedOp;
+using ::iom::Outcome;
+using ::iom::OutcomeName;
+using ::iom::ParseOutcome;
+using ::iom::Procedure;
 
 struct Candidate {
   int64_t instance_id = 0;
@@ -82,15 +92,6 @@ struct RecallResult {
   bool ambiguous = false;  // the key is perceptually aliased
   std::string reason;
   std::string raw_json;
-};
-
-enum class Outcome { kSucceeded, kFailed, kUnknown };
-// "succeeded" | "failed" | "unknown".
-const char* OutcomeName(Outcome outcome);
-
-struct ExecutedOp {
-  std::string op;
-  Outcome outcome = Outcome::kUnknown;
 };
 
 // POST /v1/encounters. The instance is the one named by instance_id, else

@@ -15,7 +15,7 @@ class PlanTest : public ::testing::Test {
  protected:
   Task mw_ = *BuiltinTask("microwave");
   DistillPlan Run(std::vector<ExecutedOp> log, VlmMode mode, bool vlm) {
-    return Plan(mw_, log, mw_.hidden_states(), mode, vlm);
+    return PlanDistillation(mw_, log, mw_.hidden_states(), mode, vlm);
   }
 };
 
@@ -24,7 +24,7 @@ TEST_F(PlanTest, RevealingOutcomesAreDistilledByRule) {
     const DistillPlan p = Run(
         {{"open-door", F}, {"release-latch", S}, {"open-door", S}}, mode, true);
     EXPECT_EQ(p.action, DistillPlan::Action::kDone);
-    EXPECT_EQ(p.rule.procedure, (Sequence{"release-latch", "open-door"}));
+    EXPECT_EQ(p.rule.procedure, (Procedure{"release-latch", "open-door"}));
   }
 }
 

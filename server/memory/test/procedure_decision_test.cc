@@ -5,10 +5,10 @@
 namespace iom::memory {
 namespace {
 
-const Sequence kOpen = {"open-door"};
-const Sequence kRelease = {"release-latch", "open-door"};
+const Procedure kOpen = {"open-door"};
+const Procedure kRelease = {"release-latch", "open-door"};
 
-DistilledProcedure Revealed(const Sequence& k) {
+DistilledProcedure Revealed(const Procedure& k) {
   DistilledProcedure d;
   d.procedure = k;
   d.optimal = {k};
@@ -16,7 +16,7 @@ DistilledProcedure Revealed(const Sequence& k) {
   return d;
 }
 
-store::ProcedureRecord Stored(const Sequence& k, int contradictions = 0,
+store::ProcedureRecord Stored(const Procedure& k, int contradictions = 0,
                               bool ambiguous = false) {
   store::ProcedureRecord r;
   r.task = "microwave";
