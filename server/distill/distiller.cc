@@ -71,12 +71,7 @@ StatusOr<VlmDistillation> VlmDistiller::Distill(const Task& task,
   input.hints = task.hints();
   input.frames = encounter.frames;
   input.actions = encounter.actions;
-  for (const ExecutedOp& op : encounter.operations) {
-    input.operations.push_back(
-        {op.op, op.outcome == Outcome::kUnknown
-                    ? ""
-                    : std::string(OutcomeName(op.outcome))});
-  }
+  input.operations = encounter.operations;
   IOM_ASSIGN_OR_RETURN(vlm::ChoiceRequest request,
                        vlm::BuildDistillationRequest(input, {}));
   IOM_ASSIGN_OR_RETURN(vlm::Choice choice,

@@ -96,11 +96,17 @@ Status AppendCandidates(const std::vector<std::vector<std::string>>& cands,
 StatusOr<std::string> OpLine(size_t position, const ExecutedOp& op) {
   IOM_RETURN_IF_ERROR(ValidateOpName(op.op));
   std::string line = std::to_string(position + 1) + ". " + op.op;
-  if (op.outcome == "succeeded" || op.outcome == "failed") {
-    line += std::string(format::kOutcomeArrow) + op.outcome;
-  } else if (!op.outcome.empty() && op.outcome != "unknown") {
-    return InvalidArgument("vlm prompt: unknown outcome '" +
-                           FoldLine(op.outcome) + "'");
+  switch (op.outcome) {
+    case Outcome::kSucceeded:
+    case Outcome::kFailed:
+      line += std::string(format::kOutcomeArrow) +
+              std::string(OutcomeName(op.outcome));
+      break;
+    case Outcome::kUnknown:
+      break;
+    default:  // not one of the enumerators (a corrupt value)
+      return InvalidArgument("vlm prompt: unknown outcome " +
+                             std::to_string(static_cast<int>(op.outcome)));
   }
   return line + "\n";
 }

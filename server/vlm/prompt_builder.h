@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "proto/procedure.h"
 #include "proto/status.h"
 #include "server/vlm/choice.h"
 
@@ -34,12 +35,8 @@ struct PromptLimits {
   size_t max_image_bytes = 4u << 20;
 };
 
-// One entry of the robot's op log. `outcome` is "succeeded", "failed" or
-// empty/"unknown" when the robot did not report one.
-struct ExecutedOp {
-  std::string op;
-  std::string outcome;
-};
+// An entry of the robot's op log is the shared iom::ExecutedOp
+// (proto/procedure.h); an unknown outcome is shown without an arrow.
 
 struct DistillationInput {
   std::string instruction;                           // "open the microwave"

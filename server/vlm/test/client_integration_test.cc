@@ -21,7 +21,7 @@ TEST_F(ClientTest, DistillsTheProcedureTheEncounterRevealed) {
   EXPECT_EQ(*latched, Choice::Index(1));  // release-latch, open-door
 
   DistillationInput unlatched = LatchedMicrowave();
-  unlatched.operations = {{"open-door", "succeeded"}};
+  unlatched.operations = {{"open-door", Outcome::kSucceeded}};
   auto open = client->Choose(DistillRequest(unlatched), In(5000));
   ASSERT_TRUE(open.ok()) << open.status().ToString();
   EXPECT_EQ(*open, Choice::Index(0));

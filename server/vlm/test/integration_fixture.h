@@ -25,7 +25,9 @@ inline DistillationInput LatchedMicrowave() {
   in.instruction = "open the microwave";
   in.candidates = {{"open-door"}, {"release-latch", "open-door"}};
   in.hints = "If the door resists the first pull, the latch was engaged.";
-  in.operations = {{"open-door", ""}, {"release-latch", ""}, {"open-door", ""}};
+  in.operations = {{"open-door", Outcome::kUnknown},
+                   {"release-latch", Outcome::kUnknown},
+                   {"open-door", Outcome::kUnknown}};
   in.actions = {{0.1, 0.2}, {0.3, 0.4}, {0.5, 0.6}};
   for (int i = 0; i < 10; ++i) in.frames.push_back(ColourJpeg(200, 80, 10 * i));
   return in;

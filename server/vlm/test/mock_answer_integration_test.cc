@@ -33,11 +33,13 @@ TEST_F(MockTest, PicksTheCandidateThatIsTheLongestSuffixOfTheLog) {
   bottle.candidates = {{"lift-cap"},
                        {"rotate-cap", "lift-cap"},
                        {"rotate-cap", "rotate-cap", "lift-cap"}};
-  bottle.operations = {{"lift-cap", "failed"}, {"rotate-cap", ""},
-                       {"lift-cap", "failed"}, {"rotate-cap", ""},
-                       {"rotate-cap", ""},     {"lift-cap", ""}};
+  bottle.operations = {
+      {"lift-cap", Outcome::kFailed},    {"rotate-cap", Outcome::kUnknown},
+      {"lift-cap", Outcome::kFailed},    {"rotate-cap", Outcome::kUnknown},
+      {"rotate-cap", Outcome::kUnknown}, {"lift-cap", Outcome::kUnknown}};
   EXPECT_EQ(Content(*mock_, Body(DistillRequest(bottle))), R"({"choice":2})");
-  bottle.operations = {{"rotate-cap", ""}, {"push-cap", ""}};  // no suffix
+  bottle.operations = {{"rotate-cap", Outcome::kUnknown},
+                       {"push-cap", Outcome::kUnknown}};  // no suffix
   EXPECT_EQ(Content(*mock_, Body(DistillRequest(bottle))), R"({"choice":0})");
   bottle.operations.clear();
   EXPECT_EQ(Content(*mock_, Body(DistillRequest(bottle)), "/chat/completions"),

@@ -15,8 +15,9 @@ DistillationInput Microwave() {
   in.instruction = "open the microwave";
   in.candidates = {{"open-door"}, {"release-latch", "open-door"}};
   in.hints = "If the door resists the first pull,\nthe latch was engaged.";
-  in.operations = {
-      {"open-door", "failed"}, {"release-latch", ""}, {"open-door", "unknown"}};
+  in.operations = {{"open-door", Outcome::kFailed},
+                   {"release-latch", Outcome::kUnknown},
+                   {"open-door", Outcome::kUnknown}};
   in.actions = {{0.5, -1.25, 3}, {1e-5, 2, 4}};
   in.frames = {kJpeg, kPng, kJpeg};
   return in;
@@ -104,7 +105,7 @@ TEST(PromptBuilderTest, LongLogsKeepHeadAndTailWithOriginalNumbers) {
   DistillationInput in = Microwave();
   in.operations.clear();
   for (int i = 0; i < 20; ++i)
-    in.operations.push_back({"op" + std::to_string(i), ""});
+    in.operations.push_back({"op" + std::to_string(i), Outcome::kUnknown});
   PromptLimits limits;
   limits.max_operations = 8;  // head 2, tail 6
   auto req = BuildDistillationRequest(in, limits);
@@ -151,7 +152,7 @@ TEST(PromptBuilderTest, RejectsBadInputWithSpecificCodes) {
   in.operations[0].op = "x\ny";
   EXPECT_EQ(code(in), StatusCode::kInvalidArgument);
   in = Microwave();
-  in.operations[0].outcome = "exploded";
+  in.operations[0].outcome = static_cast<Outcome>(7);  // corrupt
   EXPECT_EQ(code(in), StatusCode::kInvalidArgument);
   in = Microwave();
   in.frames[0] = "GIF89a....";
