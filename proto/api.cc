@@ -133,6 +133,37 @@ StatusOr<RegionImage> ParseMainImage(const json& body, const char* name,
   return out;
 }
 
+Status TooManyRecallFrames(const RequestLimits& limits, size_t total) {
+  return Status(StatusCode::kPayloadTooLarge,
+                "images: a recall carries at most " +
+                    std::to_string(limits.max_recall_frames) +
+                    " frames (image and images together), got " +
+                    std::to_string(total));
+}
+
+// Without `image`, images[0] takes its place.
+void UseFirstFrameAsImage(RegionImage main, RecallRequest& req) {
+  if (main.bytes.empty() && !req.images.empty()) {
+    main = std::move(req.images.front());
+    req.images.erase(req.images.begin());
+  }
+  req.image = std::move(main.bytes);
+  req.region = std::move(main.region);
+}
+
+// A form's file part, checked as a decoded base64 image is.
+StatusOr<std::string> CheckRawImage(const std::string& bytes,
+                                    const std::string& field,
+                                    const RequestLimits& limits) {
+  if (bytes.size() > limits.max_image_bytes) {
+    return Status(StatusCode::kPayloadTooLarge,
+                  field + ": image larger than " +
+                      std::to_string(limits.max_image_bytes) + " bytes");
+  }
+  if (bytes.empty()) return InvalidArgument(field + ": empty image");
+  return bytes;
+}
+
 // `image` and the approach's earlier frames in `images`, at most
 // max_recall_frames in all. Without `image`, images[0] takes its place.
 Status ParseRecallImages(const json& body, const RequestLimits& limits,
@@ -143,11 +174,7 @@ Status ParseRecallImages(const json& body, const RequestLimits& limits,
     if (!it->is_array()) return InvalidArgument("images: expected an array");
     const size_t total = it->size() + (main.bytes.empty() ? 0 : 1);
     if (total > limits.max_recall_frames) {
-      return Status(StatusCode::kPayloadTooLarge,
-                    "images: a recall carries at most " +
-                        std::to_string(limits.max_recall_frames) +
-                        " frames (image and images together), got " +
-                        std::to_string(total));
+      return TooManyRecallFrames(limits, total);
     }
     for (size_t i = 0; i < it->size(); ++i) {
       IOM_ASSIGN_OR_RETURN(
@@ -157,25 +184,20 @@ Status ParseRecallImages(const json& body, const RequestLimits& limits,
       req.images.push_back(std::move(frame));
     }
   }
-  if (main.bytes.empty() && !req.images.empty()) {
-    main = std::move(req.images.front());
-    req.images.erase(req.images.begin());
-  }
-  req.image = std::move(main.bytes);
-  req.region = std::move(main.region);
+  UseFirstFrameAsImage(std::move(main), req);
   return Status::Ok();
 }
 
-}  // namespace
+StatusOr<RecallRequest> CheckRecallKey(RecallRequest req) {
+  if (req.image.empty() && !req.object_key) {
+    return InvalidArgument("image: required (or give object_key)");
+  }
+  return req;
+}
 
-StatusOr<RecallRequest> ParseRecallRequest(const json& body,
-                                           const RequestLimits& limits) {
-  IOM_RETURN_IF_ERROR(ExpectObject(body));
-  IOM_RETURN_IF_ERROR(CheckFields(body,
-                                  {"task", "image", "images", "region",
-                                   "robot_id", "object_key", "qr"},
-                                  "body"));
-  RecallRequest req;
+// The fields of a recall other than its images.
+Status ParseRecallFields(const json& body, const RequestLimits& limits,
+                         RecallRequest& req) {
   IOM_ASSIGN_OR_RETURN(req.task,
                        RequiredString(body, "task", limits.max_string));
   IOM_ASSIGN_OR_RETURN(std::optional<std::string> robot,
@@ -185,11 +207,66 @@ StatusOr<RecallRequest> ParseRecallRequest(const json& body,
                        OptionalString(body, "object_key", limits.max_string));
   if (req.object_key && req.object_key->empty()) req.object_key.reset();
   IOM_ASSIGN_OR_RETURN(req.qr, ParseQrField(body));
+  return Status::Ok();
+}
+
+}  // namespace
+
+StatusOr<RecallRequest> ParseRecallRequest(const json& body,
+                                           const RequestLimits& limits) {
+  IOM_RETURN_IF_ERROR(ExpectObject(body));
+  IOM_RETURN_IF_ERROR(CheckFields(
+      body,
+      {"task", "image", "images", "region", "robot_id", "object_key", "qr"},
+      "body"));
+  RecallRequest req;
+  IOM_RETURN_IF_ERROR(ParseRecallFields(body, limits, req));
   IOM_RETURN_IF_ERROR(ParseRecallImages(body, limits, req));
-  if (req.image.empty() && !req.object_key) {
-    return InvalidArgument("image: required (or give object_key)");
+  return CheckRecallKey(std::move(req));
+}
+
+StatusOr<RecallRequest> ParseRecallForm(const RecallForm& form,
+                                        const RequestLimits& limits) {
+  const json& fields = form.fields;
+  IOM_RETURN_IF_ERROR(ExpectObject(fields));
+  IOM_RETURN_IF_ERROR(CheckFields(
+      fields, {"task", "region", "robot_id", "object_key", "qr"}, "body"));
+  RecallRequest req;
+  IOM_RETURN_IF_ERROR(ParseRecallFields(fields, limits, req));
+  RegionImage main;
+  if (form.image) {
+    IOM_ASSIGN_OR_RETURN(main.bytes,
+                         CheckRawImage(*form.image, "image", limits));
   }
-  return req;
+  if (auto top = fields.find("region");
+      top != fields.end() && !top->is_null()) {
+    if (!form.image) return InvalidArgument("region: no image to apply it to");
+    IOM_ASSIGN_OR_RETURN(main.region, ParseRegion(*top, "region", limits));
+  }
+  const size_t total = form.images.size() + (main.bytes.empty() ? 0 : 1);
+  if (!form.images.empty() && total > limits.max_recall_frames) {
+    return TooManyRecallFrames(limits, total);
+  }
+  for (size_t i = 0; i < form.images.size(); ++i) {
+    RegionImage frame;
+    IOM_ASSIGN_OR_RETURN(
+        frame.bytes,
+        CheckRawImage(form.images[i], "images[" + std::to_string(i) + "]",
+                      limits));
+    req.images.push_back(std::move(frame));
+  }
+  UseFirstFrameAsImage(std::move(main), req);
+  return CheckRecallKey(std::move(req));
+}
+
+Status ApplyIdempotencyHeader(const std::string& value,
+                              const RequestLimits& limits,
+                              EncounterRequest& request) {
+  if (request.idempotency_key) return Status::Ok();
+  IOM_ASSIGN_OR_RETURN(request.idempotency_key,
+                       OptionalString(json{{"idempotency_key", value}},
+                                      "idempotency_key", limits.max_string));
+  return Status::Ok();
 }
 
 StatusOr<EncounterRequest> ParseEncounterRequest(const json& body,
@@ -299,6 +376,29 @@ json EncounterBodyJson(const EncounterRequest& r) {
     any = any || region->has_value();
   }
   if (any) out["frame_regions"] = stored;
+  return out;
+}
+
+StatusOr<StoredEncounter> ParseStoredEncounter(std::string_view stored) {
+  const json body = json::parse(stored, nullptr, false);
+  if (!body.is_object()) return FailedPrecondition("stored body unreadable");
+  StoredEncounter out;
+  try {
+    for (const json& op : body.value("operations", json::array())) {
+      out.operations.push_back(
+          {op.value("op", ""), ParseOutcome(op.value("outcome", "unknown"))
+                                   .value_or(Outcome::kUnknown)});
+    }
+    if (body.contains("actions")) {
+      out.actions = body["actions"].get<std::vector<std::vector<double>>>();
+    }
+    if (body.contains("conditioned_on") && body["conditioned_on"].is_array()) {
+      out.conditioned_on = body["conditioned_on"].get<Procedure>();
+    }
+  } catch (const json::exception& e) {
+    return FailedPrecondition(std::string("stored body unreadable: ") +
+                              e.what());
+  }
   return out;
 }
 

@@ -86,14 +86,41 @@ nlohmann::json RegionJson(const FrameRegion& region);
 
 StatusOr<RecallRequest> ParseRecallRequest(const nlohmann::json& body,
                                            const RequestLimits& limits);
+// A multipart/form-data recall: its form fields (task, robot_id,
+// object_key, qr, and region as parsed JSON) and its file parts' bytes as
+// they arrived. ParseRecallForm checks it as ParseRecallRequest checks a
+// JSON body, without a base64 round trip of the images.
+struct RecallForm {
+  nlohmann::json fields = nlohmann::json::object();
+  std::optional<std::string> image;  // the part "image"
+  std::vector<std::string> images;   // the parts "images"
+};
+StatusOr<RecallRequest> ParseRecallForm(const RecallForm& form,
+                                        const RequestLimits& limits);
 StatusOr<EncounterRequest> ParseEncounterRequest(const nlohmann::json& body,
                                                  const RequestLimits& limits);
+// The Idempotency-Key header as the request's key, unless the body already
+// named one (the body wins); checked like the body field.
+Status ApplyIdempotencyHeader(const std::string& value,
+                              const RequestLimits& limits,
+                              EncounterRequest& request);
 // {"procedure": [op...]} of PUT /v1/instances/{id}/procedures/{task}.
 StatusOr<Procedure> ParseProcedureOverride(const nlohmann::json& body,
                                            const RequestLimits& limits);
 
 // The encounter without its images, as stored (and served back).
 nlohmann::json EncounterBodyJson(const EncounterRequest& request);
+
+// What the work after the answer (the VLM distill job) reads back from a
+// stored body: EncounterBodyJson's inverse for these fields, lenient as to
+// what an older daemon wrote (an unknown outcome reads as unknown).
+struct StoredEncounter {
+  std::vector<ExecutedOp> operations;
+  std::vector<std::vector<double>> actions;
+  std::optional<Procedure> conditioned_on;
+};
+// kFailedPrecondition when `stored` is not an encounter body at all.
+StatusOr<StoredEncounter> ParseStoredEncounter(std::string_view stored);
 
 }  // namespace iom
 

@@ -177,7 +177,7 @@ Status Daemon::OpenRecognition(const DaemonConfig& config) {
   if (config.accept_threshold) rc.accept_threshold = *config.accept_threshold;
   rc.max_views_per_instance = config.max_views_per_instance;
   rc.onnx_model_path = config.onnx_model;
-  rc.qr_mode = recog::ParseQrMode(config.qr).value_or(recog::QrMode::kAuto);
+  rc.qr_mode = recog::ParseQrMode(config.qr).value_or(rc.qr_mode);
   IOM_ASSIGN_OR_RETURN(parts_->recognizer, recog::Recognizer::Create(rc));
   return Status::Ok();
 }
@@ -225,7 +225,6 @@ Status Daemon::OpenMemory(const DaemonConfig& config) {
                        memory::ParseRecallVerifier(config.recall_verifier));
   mc.recall_vlm_deadline_ms = config.recall_vlm_deadline_ms;
   mc.distill_vlm_deadline_ms = config.distill_vlm_deadline_ms;
-  mc.accept_threshold = parts_->recognizer->config().accept_threshold;
   parts_->memory = std::make_unique<memory::MemoryService>(
       parts_->store.get(), parts_->recognizer.get(), &parts_->catalog,
       &SystemClock::Get(), mc, parts_->vlm.get());

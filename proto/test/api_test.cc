@@ -45,7 +45,8 @@ TEST(JsonUtilTest, BoundsDepthAndReportsOffsets) {
 TEST(JsonUtilTest, RefusesDuplicateKeysInAnyObject) {
   StatusOr<json> dup = ParseJsonBounded(R"({"a":1,"a":2})");
   ASSERT_FALSE(dup.ok());
-  EXPECT_NE(dup.status().message().find("duplicate key 'a'"), std::string::npos);
+  EXPECT_NE(dup.status().message().find("duplicate key 'a'"),
+            std::string::npos);
   EXPECT_FALSE(ParseJsonBounded(R"({"x":[{"op":"a","op":"b"}]})").ok());
   // The same key in sibling or nested objects is fine.
   EXPECT_TRUE(ParseJsonBounded(R"({"a":{"a":1},"b":[{"a":1},{"a":2}]})").ok());
@@ -177,6 +178,85 @@ TEST(ApiTest, RecallImagesAloneAndTheFrameLimit) {
   EXPECT_TRUE(ParseRecallRequest(body, more).ok());
 }
 
+// A multipart recall's file parts arrive as bytes and stay bytes; the
+// checks are the JSON body's.
+TEST(ApiTest, RecallFormTakesRawBytesWithTheBodysChecks) {
+  RecallForm form;
+  form.fields = {
+      {"task", "door"},
+      {"region", {{"box", {{"x", 1}, {"y", 2}, {"width", 3}, {"height", 4}}}}}};
+  form.image = std::string("\xff\xd8 raw", 6);
+  form.images = {"second"};
+  StatusOr<RecallRequest> req = ParseRecallForm(form, {});
+  ASSERT_TRUE(req.ok()) << req.status().ToString();
+  EXPECT_EQ(req->image, std::string("\xff\xd8 raw", 6));
+  ASSERT_TRUE(req->region && req->region->box);
+  EXPECT_EQ(req->region->box->width, 3);
+  ASSERT_EQ(req->images.size(), 1u);
+  EXPECT_EQ(req->images[0].bytes, "second");
+
+  RecallForm alone;
+  alone.fields = {{"task", "door"}};
+  alone.images = {"a"};
+  req = ParseRecallForm(alone, {});
+  ASSERT_TRUE(req.ok()) << req.status().ToString();
+  EXPECT_EQ(req->image, "a");
+  EXPECT_TRUE(req->images.empty());
+
+  RecallForm over = form;
+  over.images = {"a", "b", "c"};
+  EXPECT_EQ(ParseRecallForm(over, {}).status().code(),
+            StatusCode::kPayloadTooLarge);
+  RecallForm empty = alone;
+  empty.image = "";
+  EXPECT_EQ(ParseRecallForm(empty, {}).status().message(),
+            "image: empty image");
+  RecallForm stray;
+  stray.fields = {
+      {"task", "door"}, {"object_key", "k"}, {"region", form.fields["region"]}};
+  EXPECT_EQ(ParseRecallForm(stray, {}).status().message(),
+            "region: no image to apply it to");
+  RecallForm nothing;
+  nothing.fields = {{"task", "door"}};
+  EXPECT_EQ(ParseRecallForm(nothing, {}).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+TEST(ApiTest, IdempotencyHeaderIsTheKeyUnlessTheBodyHasOne) {
+  StatusOr<EncounterRequest> req = ParseEncounterRequest(Encounter(), {});
+  ASSERT_TRUE(req.ok());
+  ASSERT_TRUE(ApplyIdempotencyHeader("from-header", {}, *req).ok());
+  EXPECT_EQ(req->idempotency_key, "from-header");
+  json body = Encounter();
+  body["idempotency_key"] = "from-body";
+  req = ParseEncounterRequest(body, {});
+  ASSERT_TRUE(req.ok());
+  ASSERT_TRUE(ApplyIdempotencyHeader("from-header", {}, *req).ok());
+  EXPECT_EQ(req->idempotency_key, "from-body");
+  req = ParseEncounterRequest(Encounter(), {});
+  ASSERT_TRUE(req.ok());
+  const Status long_key =
+      ApplyIdempotencyHeader(std::string(300, 'k'), {}, *req);
+  EXPECT_EQ(long_key.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(long_key.message().rfind("idempotency_key", 0), 0u);
+}
+
+TEST(ApiTest, StoredEncounterReadsBackWhatTheBodyKeeps) {
+  json body = Encounter();
+  body["conditioned_on"] = {"open-door"};
+  body["actions"] = {{0.5, 1.0}};
+  StatusOr<EncounterRequest> req = ParseEncounterRequest(body, {});
+  ASSERT_TRUE(req.ok());
+  StatusOr<StoredEncounter> back =
+      ParseStoredEncounter(EncounterBodyJson(*req).dump());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(back->operations, req->operations);
+  EXPECT_EQ(back->actions, req->actions);
+  EXPECT_EQ(back->conditioned_on, req->conditioned_on);
+  EXPECT_EQ(ParseStoredEncounter("not json").status().code(),
+            StatusCode::kFailedPrecondition);
+}
+
 TEST(ApiTest, BadRegionsNameTheField) {
   const std::string jpeg = Base64Encode("\xff\xd8 jpeg");
   struct Case {
@@ -213,16 +293,17 @@ TEST(ApiTest, BadRegionsNameTheField) {
       << e.status().message();
   encounter = Encounter();
   encounter["qr"] = "sometimes";
-  EXPECT_EQ(ParseEncounterRequest(encounter, {}).status().message().rfind(
-                "qr", 0),
-            0u);
+  EXPECT_EQ(
+      ParseEncounterRequest(encounter, {}).status().message().rfind("qr", 0),
+      0u);
 }
 
 TEST(ApiTest, EncounterRegionsAreStoredByFrame) {
   json body = Encounter();
   body["region"] = Box(1, 2, 3, 4);
-  body["frames"] = {Base64Encode("f1"),
-                    {{"data", Base64Encode("f2")}, {"region", Box(0, 0, 2, 2)}}};
+  body["frames"] = {
+      Base64Encode("f1"),
+      {{"data", Base64Encode("f2")}, {"region", Box(0, 0, 2, 2)}}};
   body["qr"] = "always";
   StatusOr<EncounterRequest> req = ParseEncounterRequest(body, {});
   ASSERT_TRUE(req.ok()) << req.status().ToString();

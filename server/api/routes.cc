@@ -2,11 +2,11 @@
 
 #include <filesystem>
 
-#include "proto/base64.h"
 #include "proto/json_util.h"
-#include "server/api/mcp_routes.h"
 #include "server/api/inspect_routes.h"
+#include "server/api/mcp_routes.h"
 #include "server/api/metrics_bridge.h"
+#include "server/api/replies.h"
 
 namespace iom::api {
 namespace {
@@ -55,27 +55,49 @@ StatusOr<json> JsonBody(const HttpRequest& req) {
 
 // multipart/form-data recall for curl users: a file part "image", more
 // frames as repeated file parts "images", a "region" form field holding the
-// region's JSON, and the other fields as form fields.
-StatusOr<json> MultipartRecallBody(const HttpRequest& req) {
-  json body = json::object();
+// region's JSON, and the other fields as form fields. The parts' bytes go
+// to the request as they are (proto's ParseRecallForm checks them).
+StatusOr<RecallForm> MultipartRecallForm(const HttpRequest& req) {
+  RecallForm form;
   for (const http::MultipartPart& part : req.parts) {
     if (part.name == "image") {
-      body["image"] = Base64Encode(part.data);
+      form.image = part.data;
     } else if (part.name == "images" || part.name == "images[]") {
-      body["images"].push_back(Base64Encode(part.data));
+      form.images.push_back(part.data);
     } else if (part.name == "region") {
       StatusOr<json> region = ParseJsonBounded(part.data, 8);
       if (!region.ok()) return region.status().WithContext("region");
-      body["region"] = std::move(region).value();
+      form.fields["region"] = std::move(region).value();
     } else if (part.name == "task" || part.name == "robot_id" ||
                part.name == "object_key" || part.name == "qr") {
-      body[part.name] = part.data;
+      form.fields[part.name] = part.data;
     } else {
       return InvalidArgument("form field '" + part.name.substr(0, 64) +
                              "': unknown");
     }
   }
-  return body;
+  return form;
+}
+
+StatusOr<RecallRequest> RecallBody(const HttpRequest& req,
+                                   const RequestLimits& limits) {
+  if (!req.parts.empty()) {
+    IOM_ASSIGN_OR_RETURN(RecallForm form, MultipartRecallForm(req));
+    return ParseRecallForm(form, limits);
+  }
+  IOM_ASSIGN_OR_RETURN(json body, JsonBody(req));
+  return ParseRecallRequest(body, limits);
+}
+
+StatusOr<EncounterRequest> EncounterBody(const HttpRequest& req,
+                                         const RequestLimits& limits) {
+  IOM_ASSIGN_OR_RETURN(json body, JsonBody(req));
+  IOM_ASSIGN_OR_RETURN(EncounterRequest parsed,
+                       ParseEncounterRequest(body, limits));
+  if (std::optional<std::string> key = req.header("Idempotency-Key")) {
+    IOM_RETURN_IF_ERROR(ApplyIdempotencyHeader(*key, limits, parsed));
+  }
+  return parsed;
 }
 
 int QueryLimit(const HttpRequest& req, Status* error) {
@@ -92,41 +114,30 @@ int QueryLimit(const HttpRequest& req, Status* error) {
 void RecallRoutes(http::HttpServer& server, const ApiContext& ctx) {
   memory::MemoryService* memory = ctx.memory;
   const RequestLimits limits = ctx.request_limits;
-  server.Route(
-      "POST", "/v1/recall",
-      {.scope = Scope::kWrite,
-       .max_body_bytes = ctx.max_image_body_bytes,
-       .accept_multipart = true},
-      [memory, limits](const HttpRequest& req) {
-        StatusOr<json> body =
-            req.parts.empty() ? JsonBody(req) : MultipartRecallBody(req);
-        if (!body.ok()) return Fail(body.status(), req);
-        StatusOr<RecallRequest> parsed = ParseRecallRequest(*body, limits);
-        if (!parsed.ok()) return Fail(parsed.status(), req);
-        return Answer(memory->Recall(*parsed), req);
-      });
+  server.Route("POST", "/v1/recall",
+               {.scope = Scope::kWrite,
+                .max_body_bytes = ctx.max_image_body_bytes,
+                .accept_multipart = true},
+               [memory, limits](const HttpRequest& req) {
+                 StatusOr<RecallRequest> parsed = RecallBody(req, limits);
+                 if (!parsed.ok()) return Fail(parsed.status(), req);
+                 StatusOr<memory::RecallReply> reply = memory->Recall(*parsed);
+        if (!reply.ok()) return Fail(reply.status(), req);
+        return HttpResponse::Json(200, RecallReplyJson(*reply));
+               });
   server.Route(
       "POST", "/v1/encounters",
       {.scope = Scope::kWrite, .max_body_bytes = ctx.max_image_body_bytes},
       [memory, limits](const HttpRequest& req) {
-        StatusOr<json> body = JsonBody(req);
-        if (!body.ok()) return Fail(body.status(), req);
-        if (std::optional<std::string> key = req.header("Idempotency-Key")) {
-          if (body->is_object() && !body->contains("idempotency_key")) {
-            (*body)["idempotency_key"] = *key;
-          }
-        }
-        StatusOr<EncounterRequest> parsed =
-            ParseEncounterRequest(*body, limits);
+        StatusOr<EncounterRequest> parsed = EncounterBody(req, limits);
         if (!parsed.ok()) return Fail(parsed.status(), req);
         auto reply = memory->PostEncounter(*parsed);
         if (!reply.ok()) return Fail(reply.status(), req);
-        HttpResponse res =
-            HttpResponse::Json(reply->created ? 201 : 200, reply->body);
+        HttpResponse res = HttpResponse::Json(reply->created() ? 201 : 200,
+                                              EncounterReplyJson(*reply));
         res.headers.emplace_back(
             "Location",
-            "/v1/encounters/" +
-                std::to_string(reply->body["encounter_id"].get<int64_t>()));
+            "/v1/encounters/" + std::to_string(reply->encounter_id));
         return res;
       });
   server.Route("GET", "/v1/encounters/{id}", {.heavy = false},

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "proto/json_util.h"
+#include "server/api/replies.h"
 
 namespace iom::mcp {
 namespace {
@@ -70,18 +71,20 @@ json ToolSet::Call(std::string_view name, const json& arguments, Access access,
 StatusOr<json> ToolSet::Recall(const json& args) const {
   IOM_ASSIGN_OR_RETURN(RecallRequest request,
                        ParseRecallRequest(args, limits_));
-  return memory_->Recall(request);
+  IOM_ASSIGN_OR_RETURN(memory::RecallReply reply, memory_->Recall(request));
+  return api::RecallReplyJson(reply);
 }
 
 StatusOr<json> ToolSet::PostEncounter(const json& args) const {
   IOM_ASSIGN_OR_RETURN(EncounterRequest request,
                        ParseEncounterRequest(args, limits_));
-  IOM_ASSIGN_OR_RETURN(memory::MemoryService::EncounterReply reply,
+  IOM_ASSIGN_OR_RETURN(memory::EncounterReply reply,
                        memory_->PostEncounter(request));
   // REST tells a replay by its 200; a tool result has no status, so the
   // body says it (a replay's body already does).
-  reply.body["replayed"] = !reply.created;
-  return std::move(reply.body);
+  json body = api::EncounterReplyJson(reply);
+  body["replayed"] = reply.replayed;
+  return body;
 }
 
 StatusOr<json> ToolSet::GetInstance(const json& args) const {

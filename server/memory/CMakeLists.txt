@@ -6,6 +6,7 @@ add_library(iom_memory
   instances.cc
   distill_job.cc
   key_view_job.cc
+  key_view_gate.cc
   frames.cc
   procedure_decision.cc
   instance_state.cc
@@ -20,5 +21,5 @@ target_link_libraries(iom_memory
 
 iom_test(memory_test
   SOURCES test/procedure_decision_test.cc test/memory_service_test.cc
-  LIBS iom_memory iom_test_support
+  LIBS iom_memory iom_api_replies iom_test_support
   LABELS unit)

@@ -40,12 +40,12 @@ Status EncounterFlow::WriteProcedure(store::WriteTxn& txn) {
       task, {start, task.StateAfter(start, req_.operations)});
   IOM_ASSIGN_OR_RETURN(
       decision_, ApplyDistilled(txn, task.name(), *instance_id_, ran_, d,
-                                s_.config_.ambiguity_threshold, encounter_id_));
+                                d_.config->ambiguity_threshold, encounter_id_));
   return Status::Ok();
 }
 
 void EncounterFlow::PlanKeyViews() {
-  if (!s_.config_.add_key_views) return;
+  if (!d_.config->add_key_views) return;
   int64_t index = 0;
   if (!req_.first_frame.empty()) {
     if (first_) {
@@ -53,9 +53,9 @@ void EncounterFlow::PlanKeyViews() {
       // when it adds information. Deciding, writing and indexing one
       // instance's views run under its lock (held until the flow ends), so
       // concurrent encounters and jobs do not overshoot its cap.
-      if (instance_id_) view_lock_ = s_.LockKeyViews(*instance_id_);
+      if (instance_id_) view_lock_ = d_.key_views->Lock(*instance_id_);
       const KeyViewDecision d =
-          instance_id_ ? s_.DecideKeyView(*instance_id_, first_->key)
+          instance_id_ ? d_.key_views->Decide(*instance_id_, first_->key)
                        : KeyViewDecision{KeyViewDecision::kAdd, 0};
       add_first_view_ = d.action == KeyViewDecision::kAdd;
     } else {
@@ -68,7 +68,7 @@ void EncounterFlow::PlanKeyViews() {
   }
   if (add_first_view_) {
     StatusOr<std::string> jpeg =
-        s_.KeyViewJpeg(req_.first_frame, req_.first_frame_region);
+        d_.key_views->Jpeg(req_.first_frame, req_.first_frame_region);
     if (jpeg.ok()) first_view_jpeg_ = std::move(jpeg).value();
   }
 }
@@ -97,7 +97,7 @@ Status EncounterFlow::WriteEncounter(store::WriteTxn& txn) {
 
 Status EncounterFlow::Commit() {
   const std::optional<int64_t> resolved = instance_id_;
-  return s_.store_->Write([&](store::WriteTxn& txn) -> Status {
+  return d_.store->Write([&](store::WriteTxn& txn) -> Status {
     instance_id_ = resolved;  // the callback may run again after a rollback
     created_instance_ = false;
     decision_.reset();
@@ -113,12 +113,11 @@ Status EncounterFlow::Commit() {
     IOM_RETURN_IF_ERROR(WriteProcedure(txn));
     if (distillation_ == store::DistillationState::kPending) {
       IOM_RETURN_IF_ERROR(
-          txn.EnqueueJob("distill", encounter_id_, s_.clock_->NowMs())
-              .status());
+          txn.EnqueueJob("distill", encounter_id_, d_.clock->NowMs()).status());
     }
     if (!deferred_frames_.empty()) {
       IOM_RETURN_IF_ERROR(
-          txn.EnqueueJob(kKeyViewsJob, encounter_id_, s_.clock_->NowMs())
+          txn.EnqueueJob(kKeyViewsJob, encounter_id_, d_.clock->NowMs())
               .status());
     }
     return Status::Ok();
@@ -126,12 +125,12 @@ Status EncounterFlow::Commit() {
 }
 
 void EncounterFlow::AfterCommit() {
-  MemoryStats& stats = s_.stats_;
+  MemoryStats& stats = *d_.stats;
   ++stats.encounters;
   if (created_instance_) ++stats.instances_created;
   if (key_view_id_) {
     Status added =
-        s_.recognizer_->AddView(*instance_id_, *key_view_id_, first_->key);
+        d_.recognizer->AddView(*instance_id_, *key_view_id_, first_->key);
     if (added.ok()) {
       ++stats.key_views_added;
     } else {
@@ -140,8 +139,9 @@ void EncounterFlow::AfterCommit() {
     }
   }
   if (!deferred_frames_.empty()) {
-    stats.key_view_frames_queued += static_cast<int64_t>(deferred_frames_.size());
-    if (s_.key_view_notifier_) s_.key_view_notifier_();
+    stats.key_view_frames_queued +=
+        static_cast<int64_t>(deferred_frames_.size());
+    FlowDeps::Notify(d_.key_view_notifier);
   }
   switch (distillation_) {
     case store::DistillationState::kDone:
@@ -149,7 +149,7 @@ void EncounterFlow::AfterCommit() {
       break;
     case store::DistillationState::kPending:
       ++stats.distill_pending;
-      if (s_.job_notifier_) s_.job_notifier_();
+      FlowDeps::Notify(d_.job_notifier);
       break;
     default:
       ++stats.distill_skipped;
@@ -164,24 +164,23 @@ void EncounterFlow::AfterCommit() {
       store::ToString(distillation_), decision_ ? decision_->reason : "");
 }
 
-json EncounterFlow::Reply() const {
-  json out = {{"encounter_id", encounter_id_},
-              {"instance_id", *instance_id_},
-              {"created_instance", created_instance_},
-              {"resolved_by", resolved_by_},
-              {"distillation", store::ToString(distillation_)},
-              {"procedure", distillation_ == store::DistillationState::kDone
-                                ? json(plan_.rule.procedure)
-                                : json(nullptr)},
-              {"detail", plan_.reason},
-              {"key_view_added", key_view_id_.has_value()},
-              {"key_views_pending", deferred_frames_.size()},
-              {"self_correction", nullptr},
-              {"ambiguous", decision_ && decision_->flags.ambiguous}};
+EncounterReply EncounterFlow::Reply() const {
+  EncounterReply out;
+  out.encounter_id = encounter_id_;
+  out.instance_id = instance_id_;
+  out.created_instance = created_instance_;
+  out.resolved_by = resolved_by_;
+  out.distillation = distillation_;
+  if (distillation_ == store::DistillationState::kDone) {
+    out.procedure = plan_.rule.procedure;
+  }
+  out.detail = plan_.reason;
+  out.key_view_added = key_view_id_.has_value();
+  out.key_views_pending = static_cast<int64_t>(deferred_frames_.size());
+  out.ambiguous = decision_ && decision_->flags.ambiguous;
   if (decision_ && decision_->previous) {
-    out["self_correction"] = {{"previous", *decision_->previous},
-                              {"replaced", decision_->self_correction},
-                              {"reason", decision_->reason}};
+    out.self_correction = SelfCorrectionReply{
+        *decision_->previous, decision_->self_correction, decision_->reason};
   }
   return out;
 }

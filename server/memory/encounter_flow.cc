@@ -10,7 +10,7 @@ namespace iom::memory {
 
 using json = nlohmann::json;
 
-StatusOr<MemoryService::EncounterReply> EncounterFlow::Run() {
+StatusOr<EncounterReply> EncounterFlow::Run() {
   IOM_RETURN_IF_ERROR(Validate());
   IOM_ASSIGN_OR_RETURN(auto replay, Replay());
   if (replay) return *replay;
@@ -25,11 +25,11 @@ StatusOr<MemoryService::EncounterReply> EncounterFlow::Run() {
   }
   IOM_RETURN_IF_ERROR(committed);
   AfterCommit();
-  return MemoryService::EncounterReply{Reply(), true};
+  return Reply();
 }
 
 Status EncounterFlow::Validate() {
-  IOM_ASSIGN_OR_RETURN(task_, s_.FindTask(req_.task));
+  IOM_ASSIGN_OR_RETURN(task_, d_.FindTask(req_.task));
   Procedure ops;
   for (const ExecutedOp& op : req_.operations) ops.push_back(op.op);
   IOM_RETURN_IF_ERROR(task_->ValidateProcedure(ops, "operations"));
@@ -40,7 +40,7 @@ Status EncounterFlow::Validate() {
   // Every image is checked (magic bytes, header dimensions, the region
   // against the frame) before anything is stored: a bad frame rejects the
   // whole encounter.
-  const recog::ImageLimits& limits = s_.recognizer_->config().limits;
+  const recog::ImageLimits& limits = d_.recognizer->config().limits;
   if (!req_.first_frame.empty()) {
     IOM_RETURN_IF_ERROR(InspectFrame(FirstFrameRef(), limits).status());
   }
@@ -50,32 +50,28 @@ Status EncounterFlow::Validate() {
   return Status::Ok();
 }
 
-StatusOr<std::optional<MemoryService::EncounterReply>> EncounterFlow::Replay() {
-  if (!req_.idempotency_key)
-    return std::optional<MemoryService::EncounterReply>();
+StatusOr<std::optional<EncounterReply>> EncounterFlow::Replay() {
+  if (!req_.idempotency_key) return std::optional<EncounterReply>();
   std::optional<store::EncounterRecord> existing;
-  IOM_RETURN_IF_ERROR(s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+  IOM_RETURN_IF_ERROR(d_.store->Read([&](store::ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(
         existing, txn.FindEncounterByIdempotencyKey(*req_.idempotency_key));
     return Status::Ok();
   }));
-  if (!existing) return std::optional<MemoryService::EncounterReply>();
+  if (!existing) return std::optional<EncounterReply>();
   if (existing->task != req_.task) {
     return Conflict("idempotency_key: already used by encounter " +
                     std::to_string(existing->id) + " for another task");
   }
-  ++s_.stats_.encounters_replayed;
-  json body = {
-      {"encounter_id", existing->id},
-      {"instance_id",
-       existing->instance_id ? json(*existing->instance_id) : json(nullptr)},
-      {"distillation", store::ToString(existing->distillation)},
-      {"procedure",
-       existing->procedure ? json(*existing->procedure) : json(nullptr)},
-      {"detail", existing->detail},
-      {"replayed", true}};
-  return std::optional<MemoryService::EncounterReply>(
-      MemoryService::EncounterReply{body, false});
+  ++d_.stats->encounters_replayed;
+  EncounterReply reply;
+  reply.encounter_id = existing->id;
+  reply.instance_id = existing->instance_id;
+  reply.distillation = existing->distillation;
+  reply.procedure = existing->procedure;
+  reply.detail = existing->detail;
+  reply.replayed = true;
+  return std::optional<EncounterReply>(std::move(reply));
 }
 
 FrameRef EncounterFlow::FirstFrameRef() const {
@@ -92,7 +88,7 @@ FrameRef EncounterFlow::FrameRefAt(size_t i) const {
 
 Status EncounterFlow::PrepareFirstFrame() {
   if (req_.first_frame.empty()) return Status::Ok();
-  IOM_ASSIGN_OR_RETURN(first_, PrepareFrame(*s_.recognizer_, FirstFrameRef(),
+  IOM_ASSIGN_OR_RETURN(first_, PrepareFrame(*d_.recognizer, FirstFrameRef(),
                                             req_.qr, /*key_view_jpeg=*/false));
   return Status::Ok();
 }
@@ -102,7 +98,7 @@ Status EncounterFlow::ResolveByExplicitKeys() {
   if (req_.object_key) keys.emplace_back("object_key", *req_.object_key);
   if (first_ && first_->qr_payload)
     keys.emplace_back("qr", *first_->qr_payload);
-  return s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+  return d_.store->Read([&](store::ReadTxn& txn) -> Status {
     for (const auto& [kind, value] : keys) {
       if (instance_id_) break;
       IOM_ASSIGN_OR_RETURN(instance_id_,
@@ -114,7 +110,7 @@ Status EncounterFlow::ResolveByExplicitKeys() {
 }
 
 Status EncounterFlow::ResolveByIds() {
-  return s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+  return d_.store->Read([&](store::ReadTxn& txn) -> Status {
     if (req_.instance_id) {
       StatusOr<store::InstanceRecord> inst = txn.GetInstance(*req_.instance_id);
       if (!inst.ok()) {
@@ -138,12 +134,7 @@ Status EncounterFlow::ResolveByIds() {
         instance_id_ = recall->instance_id;
         resolved_by_ = "recall";
       }
-      const bool followed =
-          !req_.conditioned_on || *req_.conditioned_on == recall->procedure;
-      if (recall->kind == store::RecallKind::kRecalled && followed &&
-          recall->instance_id == instance_id_) {
-        ran_ = recall->procedure;
-      }
+      recall_ = *std::move(recall);
     }
     return Status::Ok();
   });
@@ -161,7 +152,7 @@ Status EncounterFlow::ResolveInstance() {
     IOM_RETURN_IF_ERROR(ResolveByExplicitKeys());
   }
   if (!instance_id_ && first_ && !first_->qr_payload && !req_.object_key) {
-    const recog::Recognition r = s_.recognizer_->Recognize(first_->key);
+    const recog::Recognition r = d_.recognizer->Recognize(first_->key);
     if (r.hit) {
       instance_id_ = r.instance_id;
       resolved_by_ = "appearance";
@@ -172,12 +163,9 @@ Status EncounterFlow::ResolveInstance() {
 
 Status EncounterFlow::LoadCurrentProcedure() {
   if (!instance_id_) return Status::Ok();
-  return s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+  return d_.store->Read([&](store::ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(current_, txn.GetProcedure(*instance_id_, req_.task));
-    if (!ran_ && current_ && req_.conditioned_on &&
-        *req_.conditioned_on == current_->procedure) {
-      ran_ = current_->procedure;
-    }
+    ran_ = ProcedureRan(recall_, instance_id_, req_.conditioned_on, current_);
     return Status::Ok();
   });
 }
@@ -188,17 +176,17 @@ void EncounterFlow::Distil() {
   if (current_ && task.any_variable_persists()) {
     expected = ExpectedStart(task, DecodeInstanceState(task, current_->state));
   }
-  const bool vlm = s_.vlm_distiller_ != nullptr;
+  const bool vlm = d_.vlm_distiller != nullptr;
   if (expected) {
     plan_ = distill::PlanDistillation(task, req_.operations, {*expected},
-                                      s_.config_.vlm_distill, vlm);
+                                      d_.config->vlm_distill, vlm);
   }
   // Without an expectation, or when the outcomes contradict it (someone
   // re-locked the cabinet), every hidden state is possible.
   if (!expected || (plan_.rule_ran && plan_.rule.consistent.empty())) {
     plan_ =
         distill::PlanDistillation(task, req_.operations, task.hidden_states(),
-                                  s_.config_.vlm_distill, vlm);
+                                  d_.config->vlm_distill, vlm);
   }
   switch (plan_.action) {
     case distill::DistillPlan::Action::kDone:

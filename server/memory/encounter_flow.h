@@ -1,11 +1,11 @@
 // EncounterFlow: one POST /v1/encounters, from validation to the reply
-// (docs/design.md#encounter). What the answer needs (the first frame's key when the
-// instance is not named otherwise, distillation) happens before the single
+// (docs/design.md#encounter). What the answer needs (the first frame's key when
+// the instance is not named otherwise, distillation) happens before the single
 // write transaction, so the 201 is sent only after everything it reports is
 // committed. The other frames are keyed after the answer: the same
 // transaction queues a durable "key_views" job for them (key_view_job.cc).
 //
-// Thread-safety: one flow per request; the service it borrows is shared.
+// Thread-safety: one flow per request; the parts it borrows are shared.
 #ifndef IOM_SERVER_MEMORY_ENCOUNTER_FLOW_H_
 #define IOM_SERVER_MEMORY_ENCOUNTER_FLOW_H_
 
@@ -15,23 +15,24 @@
 #include <string>
 
 #include "server/distill/distiller.h"
+#include "server/memory/flow_deps.h"
 #include "server/memory/frames.h"
-#include "server/memory/memory_service.h"
 #include "server/memory/procedure_decision.h"
+#include "server/memory/replies.h"
 
 namespace iom::memory {
 
 class EncounterFlow {
  public:
-  EncounterFlow(MemoryService& service, const EncounterRequest& request)
-      : s_(service), req_(request) {}
-  StatusOr<MemoryService::EncounterReply> Run();
+  EncounterFlow(FlowDeps deps, const EncounterRequest& request)
+      : d_(deps), req_(request) {}
+  StatusOr<EncounterReply> Run();
 
  private:
   FrameRef FirstFrameRef() const;
   FrameRef FrameRefAt(size_t i) const;
   Status Validate();
-  StatusOr<std::optional<MemoryService::EncounterReply>> Replay();
+  StatusOr<std::optional<EncounterReply>> Replay();
   Status PrepareFirstFrame();
   Status ResolveByIds();
   Status ResolveInstance();
@@ -46,9 +47,9 @@ class EncounterFlow {
   Status WriteInstanceAndKeys(store::WriteTxn& txn);
   Status WriteProcedure(store::WriteTxn& txn);
   void AfterCommit();
-  nlohmann::json Reply() const;
+  EncounterReply Reply() const;
 
-  MemoryService& s_;
+  FlowDeps d_;
   const EncounterRequest& req_;
   std::shared_ptr<const Task> task_;
   std::optional<recog::PreparedImage> first_;  // keyed before the answer
@@ -59,6 +60,7 @@ class EncounterFlow {
   std::optional<int64_t> instance_id_;  // an existing instance, if resolved
   std::string resolved_by_ = "new";
   bool created_instance_ = false;
+  std::optional<store::RecallRecord> recall_;  // the one named by recall_id
   std::optional<store::ProcedureRecord> current_;
   std::optional<Procedure> ran_;  // the memory's procedure the robot ran
   std::vector<WorldState> start_candidates_;

@@ -14,43 +14,6 @@ namespace iom::memory {
 
 using json = nlohmann::json;
 
-KeyViewDecision MemoryService::DecideKeyView(int64_t instance_id,
-                                             const recog::KeyView& key) const {
-  StatusOr<recog::KeyViewDecision> d =
-      recognizer_->DecideKeyView(instance_id, key);
-  if (!d.ok()) return {KeyViewDecision::kSkip, 0};  // another key format
-  switch (d->action) {
-    case recog::KeyViewDecision::Action::kAdd:
-      return {KeyViewDecision::kAdd, 0};
-    case recog::KeyViewDecision::Action::kReplace:
-      return {KeyViewDecision::kReplace, d->replace_view_id};
-    case recog::KeyViewDecision::Action::kSkip:
-      break;
-  }
-  return {KeyViewDecision::kSkip, 0};
-}
-
-std::unique_lock<std::mutex> MemoryService::LockKeyViews(int64_t instance_id) {
-  const size_t stripe = static_cast<uint64_t>(instance_id) % key_view_locks_.size();
-  return std::unique_lock<std::mutex>(key_view_locks_[stripe]);
-}
-
-StatusOr<std::string> MemoryService::KeyViewJpeg(
-    std::string_view frame, const std::optional<FrameRegion>& region) const {
-  if (region) {
-    // What the key describes: the region's bounding box. Encoded only for
-    // the frames that become views, not for every frame keyed.
-    IOM_ASSIGN_OR_RETURN(
-        recog::PreparedImage prepared,
-        recognizer_->Prepare(frame, PrepareOptionsFor(region, QrMode::kNever,
-                                                      /*key_view_jpeg=*/true)));
-    return std::move(prepared.key_view_jpeg);
-  }
-  const recog::RecognizerConfig& c = recognizer_->config();
-  return recog::NormalizeToJpeg(frame, c.key_view_jpeg_max_side,
-                                c.key_view_jpeg_quality, c.limits);
-}
-
 namespace {
 
 json RegionJsonOrNull(const std::optional<FrameRegion>& region) {
@@ -61,7 +24,7 @@ json RegionJsonOrNull(const std::optional<FrameRegion>& region) {
 
 class KeyViewJobHandler : public jobs::JobHandler {
  public:
-  explicit KeyViewJobHandler(MemoryService& service) : s_(service) {}
+  explicit KeyViewJobHandler(FlowDeps deps) : d_(deps) {}
   Status Run(const store::JobRecord& job) override;
   void GiveUp(const store::JobRecord& job, const Status& last) override {
     spdlog::error("key_views: encounter={} job={} gave_up error=\"{}\"",
@@ -73,9 +36,9 @@ class KeyViewJobHandler : public jobs::JobHandler {
   struct Work {
     int64_t encounter_id = 0;
     std::optional<int64_t> instance_id;
-    std::vector<std::string> frames;             // as stored, first frame 0
+    std::vector<std::string> frames;  // as stored, first frame 0
     std::vector<std::optional<FrameRegion>> regions;  // by stored frame
-    std::vector<int64_t> pending;                // stored frame indexes
+    std::vector<int64_t> pending;                     // stored frame indexes
     std::optional<QrMode> qr;
   };
   StatusOr<Work> Load(const store::JobRecord& job);
@@ -88,18 +51,18 @@ class KeyViewJobHandler : public jobs::JobHandler {
                const recog::PreparedImage& prepared,
                const KeyViewDecision& decision, int64_t* view_id);
 
-  MemoryService& s_;
+  FlowDeps d_;
 };
 
 std::unique_ptr<jobs::JobHandler> MemoryService::MakeKeyViewJobHandler() {
-  return std::make_unique<KeyViewJobHandler>(*this);
+  return std::make_unique<KeyViewJobHandler>(deps());
 }
 
 StatusOr<KeyViewJobHandler::Work> KeyViewJobHandler::Load(
     const store::JobRecord& job) {
   Work work;
   store::EncounterRecord encounter;
-  IOM_RETURN_IF_ERROR(s_.store_->Read([&](store::ReadTxn& txn) -> Status {
+  IOM_RETURN_IF_ERROR(d_.store->Read([&](store::ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(encounter, txn.GetEncounter(job.encounter_id));
     if (!encounter.instance_id) return Status::Ok();  // instance deleted
     IOM_ASSIGN_OR_RETURN(work.frames, txn.GetEncounterFrames(encounter.id));
@@ -131,7 +94,7 @@ Status KeyViewJobHandler::Run(const store::JobRecord& job) {
   for (int64_t index : work.pending) {
     if (index < job.progress) continue;  // taken before a crash
     if (RepeatsAnEarlierFrame(work, index)) {
-      ++s_.stats_.key_view_frames_skipped;
+      ++d_.stats->key_view_frames_skipped;
       continue;
     }
     Status taken = TakeFrame(job, work, index);
@@ -143,14 +106,14 @@ Status KeyViewJobHandler::Run(const store::JobRecord& job) {
 
 // A robot standing still posts the same frame again: it cannot add a view
 // the first copy did not, so it is not keyed twice.
-bool KeyViewJobHandler::RepeatsAnEarlierFrame(const Work& work,
-                                              int64_t index) {
+bool KeyViewJobHandler::RepeatsAnEarlierFrame(const Work& work, int64_t index) {
   if (index < 0 || index >= static_cast<int64_t>(work.frames.size())) {
     return false;
   }
   for (int64_t j = 0; j < index; ++j) {
     if (work.frames[j] == work.frames[index] &&
-        RegionJsonOrNull(work.regions[j]) == RegionJsonOrNull(work.regions[index])) {
+        RegionJsonOrNull(work.regions[j]) ==
+            RegionJsonOrNull(work.regions[index])) {
       return true;
     }
   }
@@ -166,7 +129,7 @@ Status KeyViewJobHandler::TakeFrame(const store::JobRecord& job,
   const FrameRef ref{work.frames[index], &work.regions[index], field,
                      field + " region"};
   StatusOr<recog::PreparedImage> prepared =
-      PrepareFrame(*s_.recognizer_, ref, work.qr, /*key_view_jpeg=*/false);
+      PrepareFrame(*d_.recognizer, ref, work.qr, /*key_view_jpeg=*/false);
   if (!prepared.ok()) {
     // The frame passed the gate before it was stored; one the decoder
     // refuses now would be refused on every retry.
@@ -175,23 +138,23 @@ Status KeyViewJobHandler::TakeFrame(const store::JobRecord& job,
     return Status::Ok();
   }
   const int64_t instance = *work.instance_id;
-  std::unique_lock<std::mutex> lock = s_.LockKeyViews(instance);
-  const KeyViewDecision decision = s_.DecideKeyView(instance, prepared->key);
+  std::unique_lock<std::mutex> lock = d_.key_views->Lock(instance);
+  const KeyViewDecision decision =
+      d_.key_views->Decide(instance, prepared->key);
   if (decision.action == KeyViewDecision::kSkip) {
-    ++s_.stats_.key_view_frames_skipped;
+    ++d_.stats->key_view_frames_skipped;
     return Status::Ok();
   }
   int64_t view_id = 0;
-  IOM_RETURN_IF_ERROR(
-      Store(job, work, index, *prepared, decision, &view_id));
-  Status added = s_.recognizer_->AddView(instance, view_id, prepared->key);
+  IOM_RETURN_IF_ERROR(Store(job, work, index, *prepared, decision, &view_id));
+  Status added = d_.recognizer->AddView(instance, view_id, prepared->key);
   if (!added.ok()) {
     spdlog::error("key_views: instance={} key_view={} index_add_failed=\"{}\"",
                   instance, view_id, added.ToString());
     return Status::Ok();
   }
-  ++(decision.action == KeyViewDecision::kAdd ? s_.stats_.key_views_added
-                                              : s_.stats_.key_views_replaced);
+  ++(decision.action == KeyViewDecision::kAdd ? d_.stats->key_views_added
+                                              : d_.stats->key_views_replaced);
   return Status::Ok();
 }
 
@@ -202,18 +165,19 @@ Status KeyViewJobHandler::Store(const store::JobRecord& job, const Work& work,
                                 const recog::PreparedImage& prepared,
                                 const KeyViewDecision& decision,
                                 int64_t* view_id) {
-  IOM_ASSIGN_OR_RETURN(std::string jpeg, s_.KeyViewJpeg(work.frames[index],
-                                                        work.regions[index]));
+  IOM_ASSIGN_OR_RETURN(
+      std::string jpeg,
+      d_.key_views->Jpeg(work.frames[index], work.regions[index]));
   const std::string descriptor = recog::EncodeKeyView(prepared.key);
-  return s_.store_->Write([&](store::WriteTxn& txn) -> Status {
+  return d_.store->Write([&](store::WriteTxn& txn) -> Status {
     if (decision.action == KeyViewDecision::kReplace) {
       *view_id = decision.replace_view_id;
       IOM_RETURN_IF_ERROR(txn.ReplaceKeyView(*view_id, descriptor, jpeg,
                                              work.encounter_id, index));
     } else {
-      IOM_ASSIGN_OR_RETURN(
-          *view_id, txn.AddKeyView(*work.instance_id, descriptor, jpeg,
-                                   work.encounter_id, index));
+      IOM_ASSIGN_OR_RETURN(*view_id,
+                           txn.AddKeyView(*work.instance_id, descriptor, jpeg,
+                                          work.encounter_id, index));
     }
     return txn.SetJobProgress(job.id, index + 1);
   });

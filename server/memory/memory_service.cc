@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "server/memory/encounter_flow.h"
+#include "server/memory/recall_flow.h"
 #include "server/memory/views.h"
 #include "server/vlm/client.h"
 
@@ -16,6 +17,10 @@ StatusOr<RecallVerifier> ParseRecallVerifier(std::string_view name) {
   return InvalidArgument("recall_verifier: expected none or vlm");
 }
 
+std::string_view RecallVerifierName(RecallVerifier verifier) {
+  return verifier == RecallVerifier::kVlm ? "vlm" : "none";
+}
+
 MemoryService::MemoryService(store::Store* store, recog::Recognizer* recognizer,
                              TaskCatalog* catalog, const Clock* clock,
                              MemoryConfig config, vlm::VlmClient* vlm)
@@ -24,8 +29,30 @@ MemoryService::MemoryService(store::Store* store, recog::Recognizer* recognizer,
       catalog_(catalog),
       clock_(clock),
       config_(config),
-      vlm_(vlm) {
+      vlm_(vlm),
+      key_views_(recognizer) {
   if (vlm_) vlm_distiller_ = std::make_unique<distill::VlmDistiller>(vlm_);
+}
+
+FlowDeps MemoryService::deps() {
+  return FlowDeps{.store = store_,
+                  .recognizer = recognizer_,
+                  .catalog = catalog_,
+                  .clock = clock_,
+                  .config = &config_,
+                  .stats = &stats_,
+                  .key_views = &key_views_,
+                  .vlm = vlm_,
+                  .vlm_distiller = vlm_distiller_.get(),
+                  .job_notifier = &job_notifier_,
+                  .key_view_notifier = &key_view_notifier_};
+}
+
+StatusOr<std::shared_ptr<const Task>> FlowDeps::FindTask(
+    const std::string& name) const {
+  std::shared_ptr<const Task> task = catalog->Find(name);
+  if (!task) return Unprocessable("task: unknown task '" + name + "'");
+  return task;
 }
 
 MemoryService::~MemoryService() = default;
@@ -65,14 +92,18 @@ Status MemoryService::Load() {
 
 StatusOr<std::shared_ptr<const Task>> MemoryService::FindTask(
     const std::string& name) const {
-  std::shared_ptr<const Task> task = catalog_->Find(name);
-  if (!task) return Unprocessable("task: unknown task '" + name + "'");
-  return task;
+  FlowDeps d;
+  d.catalog = catalog_;
+  return d.FindTask(name);
+}
+
+StatusOr<RecallReply> MemoryService::Recall(const RecallRequest& request) {
+  return RecallFlow(deps()).Run(request);
 }
 
 StatusOr<MemoryService::EncounterReply> MemoryService::PostEncounter(
     const EncounterRequest& request) {
-  return EncounterFlow(*this, request).Run();
+  return EncounterFlow(deps(), request).Run();
 }
 
 StatusOr<json> MemoryService::GetEncounter(int64_t id) {

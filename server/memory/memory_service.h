@@ -3,7 +3,9 @@
 //   Recall        image → key → shortlist → verify → hit (K̂) or miss (probe)
 //   PostEncounter store durably, resolve the instance, distil, self-correct
 // and the inspection and administration queries. HTTP is not its business:
-// it takes parsed requests and returns JSON bodies or a Status.
+// it takes parsed requests; the flows (RecallFlow, EncounterFlow, the job
+// handlers) get a FlowDeps from it and answer typed replies (replies.h),
+// which server/api renders.
 //
 // Ownership: borrows the store, recognizer, catalog, clock and (optional)
 // VLM client; all must outlive the service.
@@ -25,6 +27,10 @@
 #include "proto/status.h"
 #include "server/distill/distiller.h"
 #include "server/jobs/job_runner.h"
+#include "server/memory/flow_deps.h"
+#include "server/memory/key_view_gate.h"
+#include "server/memory/memory_config.h"
+#include "server/memory/replies.h"
 #include "server/memory/task_catalog.h"
 #include "server/recog/recognizer.h"
 #include "server/store/store.h"
@@ -35,59 +41,10 @@ class VlmClient;
 
 namespace iom::memory {
 
-enum class RecallVerifier { kNone, kVlm };
-StatusOr<RecallVerifier> ParseRecallVerifier(std::string_view name);
+// RecallVerifier, MemoryConfig: server/memory/memory_config.h.
 
-struct MemoryConfig {
-  RequestLimits request_limits;
-  // Add an encounter's frames as more key views of its instance when they
-  // carry new information (recognition improves with use). The first frame
-  // is keyed before the answer when the answer needs it; the others by a
-  // "key_views" job after it.
-  bool add_key_views = true;
-  // Contradictions of one stored procedure before its key is reported
-  // ambiguous (perceptual aliasing) instead of being flipped again.
-  int ambiguity_threshold = 2;
-  distill::VlmMode vlm_distill = distill::VlmMode::kFallback;
-  RecallVerifier recall_verifier = RecallVerifier::kNone;
-  int64_t recall_vlm_deadline_ms = 1500;
-  int64_t distill_vlm_deadline_ms = 60'000;
-  // Recall with the VLM verifier: fused = (1-w)*appearance + w*[VLM chose].
-  double vlm_recall_weight = 0.5;
-  double accept_threshold = 0.5;  // for the fused score
-};
-
-// Counters for /metrics; monotonic.
-struct MemoryStats {
-  std::atomic<int64_t> recall_hits{0};
-  std::atomic<int64_t> recall_misses{0};
-  std::atomic<int64_t> recall_explicit_key{0};
-  std::atomic<int64_t> recall_vlm_fallbacks{0};
-  std::atomic<int64_t> encounters{0};
-  std::atomic<int64_t> encounters_replayed{0};
-  std::atomic<int64_t> instances_created{0};
-  std::atomic<int64_t> key_views_added{0};
-  std::atomic<int64_t> key_views_replaced{0};
-  std::atomic<int64_t> key_view_frames_queued{0};
-  std::atomic<int64_t> key_view_frames_skipped{0};
-  std::atomic<int64_t> distill_done{0};
-  std::atomic<int64_t> distill_pending{0};
-  std::atomic<int64_t> distill_skipped{0};
-  std::atomic<int64_t> distill_failed{0};
-  std::atomic<int64_t> self_corrections{0};
-  std::atomic<int64_t> ambiguous_marked{0};
-  std::atomic<int64_t> vlm_rule_disagreements{0};
-};
-
-// The durable job that keys an encounter's frames after the answer.
-inline constexpr char kKeyViewsJob[] = "key_views";
-
-// What to do with a candidate key view of an instance.
-struct KeyViewDecision {
-  enum Action { kAdd, kReplace, kSkip };
-  Action action = kSkip;
-  int64_t replace_view_id = 0;  // for kReplace
-};
+// MemoryStats, kKeyViewsJob: server/memory/flow_deps.h; KeyViewDecision:
+// server/memory/key_view_gate.h.
 
 class MemoryService {
  public:
@@ -100,12 +57,9 @@ class MemoryService {
   // key view into the recognizer.
   Status Load();
 
-  StatusOr<nlohmann::json> Recall(const RecallRequest& request);
+  StatusOr<RecallReply> Recall(const RecallRequest& request);
 
-  struct EncounterReply {
-    nlohmann::json body;
-    bool created = true;  // false: an idempotent replay of an earlier post
-  };
+  using EncounterReply = memory::EncounterReply;  // server/memory/replies.h
   StatusOr<EncounterReply> PostEncounter(const EncounterRequest& request);
   StatusOr<nlohmann::json> GetEncounter(int64_t id);
 
@@ -166,31 +120,11 @@ class MemoryService {
   bool vlm_available() const { return vlm_ != nullptr; }
 
  private:
-  friend class EncounterFlow;
-  friend class DistillJobHandler;
-  friend class KeyViewJobHandler;
-  struct RecallKey;
-
-  // Whether `key` should become a view of the instance, and in place of
-  // which. Call under LockKeyViews(instance_id).
-  KeyViewDecision DecideKeyView(int64_t instance_id,
-                                const recog::KeyView& key) const;
-  // Serialises decide-write-index of one instance's key views.
-  std::unique_lock<std::mutex> LockKeyViews(int64_t instance_id);
-  // The stored image of a key view: the frame (with a region, the region's
-  // bounding box), longest side at most key_view_jpeg_max_side.
-  StatusOr<std::string> KeyViewJpeg(
-      std::string_view frame, const std::optional<FrameRegion>& region) const;
+  // What the flows borrow (recall.cc, encounter_flow.cc, distill_job.cc,
+  // key_view_job.cc), in place of friend access.
+  FlowDeps deps();
 
   StatusOr<std::shared_ptr<const Task>> FindTask(const std::string& name) const;
-  StatusOr<RecallKey> IdentifyForRecall(const RecallRequest& request,
-                                        const Task& task);
-  StatusOr<std::vector<recog::KeyView>> PrepareRecallFrames(
-      const RecallRequest& request, std::optional<std::string>* qr_payload);
-  recog::Recognition RecognizeFrames(
-      const std::vector<recog::KeyView>& keys) const;
-  void VerifyWithVlm(const RecallRequest& request, const Task& task,
-                     RecallKey& key);
 
   store::Store* store_;
   recog::Recognizer* recognizer_;
@@ -201,7 +135,7 @@ class MemoryService {
   std::unique_ptr<distill::VlmDistiller> vlm_distiller_;
   std::function<void()> job_notifier_;
   std::function<void()> key_view_notifier_;
-  std::array<std::mutex, 64> key_view_locks_;  // striped by instance id
+  KeyViewGate key_views_;
   MemoryStats stats_;
 };
 

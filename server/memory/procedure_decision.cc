@@ -28,6 +28,22 @@ store::ProcedureChange Change(const std::string& task,
 
 }  // namespace
 
+std::optional<Procedure> ProcedureRan(
+    const std::optional<store::RecallRecord>& recall,
+    std::optional<int64_t> instance_id,
+    const std::optional<Procedure>& conditioned_on,
+    const std::optional<store::ProcedureRecord>& current) {
+  if (recall && recall->kind == store::RecallKind::kRecalled && instance_id &&
+      recall->instance_id == instance_id &&
+      (!conditioned_on || *conditioned_on == recall->procedure)) {
+    return recall->procedure;
+  }
+  if (current && conditioned_on && *conditioned_on == current->procedure) {
+    return current->procedure;
+  }
+  return std::nullopt;
+}
+
 ProcedureDecision DecideProcedure(
     const std::string& task,
     const std::optional<store::ProcedureRecord>& current,

@@ -46,6 +46,22 @@ struct ProcedureDecision {
   std::string reason;  // for people: why this decision
 };
 
+// Which of the memory's procedures an encounter ran, the one rule of
+// docs/design.md#self-correction for the encounter flow and the distill job:
+//   - the recall's answer, when the recall recalled (kind "recalled") the
+//     very instance the encounter resolved to and the robot followed it
+//     (it sent no conditioned_on, or exactly that answer);
+//   - else the instance's stored procedure, when conditioned_on is exactly
+//     it (the robot ran the memory's procedure without a recall_id);
+//   - else nullopt: the robot ran something of its own (a probe, another
+//     instance's procedure), which self-correction must not count against
+//     this instance's memory.
+std::optional<Procedure> ProcedureRan(
+    const std::optional<store::RecallRecord>& recall,
+    std::optional<int64_t> instance_id,
+    const std::optional<Procedure>& conditioned_on,
+    const std::optional<store::ProcedureRecord>& current);
+
 ProcedureDecision DecideProcedure(
     const std::string& task,
     const std::optional<store::ProcedureRecord>& current,

@@ -5,6 +5,7 @@
 #include "server/memory/frames.h"
 #include "server/memory/instance_state.h"
 #include "server/memory/memory_service.h"
+#include "server/memory/recall_flow.h"
 #include "server/memory/recall_log.h"
 #include "server/memory/views.h"
 #include "server/vlm/client.h"
@@ -14,7 +15,7 @@ namespace iom::memory {
 
 using json = nlohmann::json;
 
-struct MemoryService::RecallKey {
+struct RecallFlow::Key {
   std::string source = "none";  // object_key | qr | appearance | none
   recog::Recognition recognition;
   json verifier = nullptr;
@@ -53,18 +54,18 @@ std::vector<FrameRef> RecallFrames(const RecallRequest& r) {
 
 // Every frame is gated and its region checked before any is decoded: a bad
 // last frame costs nothing. The QR code of any frame is an explicit key.
-StatusOr<std::vector<recog::KeyView>> MemoryService::PrepareRecallFrames(
+StatusOr<std::vector<recog::KeyView>> RecallFlow::PrepareFrames(
     const RecallRequest& request, std::optional<std::string>* qr_payload) {
   const std::vector<FrameRef> frames = RecallFrames(request);
-  const recog::ImageLimits& limits = recognizer_->config().limits;
+  const recog::ImageLimits& limits = d_.recognizer->config().limits;
   for (const FrameRef& frame : frames) {
     IOM_RETURN_IF_ERROR(InspectFrame(frame, limits).status());
   }
   std::vector<recog::KeyView> keys;
   for (const FrameRef& frame : frames) {
-    IOM_ASSIGN_OR_RETURN(
-        recog::PreparedImage prepared,
-        PrepareFrame(*recognizer_, frame, request.qr, /*key_view_jpeg=*/false));
+    IOM_ASSIGN_OR_RETURN(recog::PreparedImage prepared,
+                         PrepareFrame(*d_.recognizer, frame, request.qr,
+                                      /*key_view_jpeg=*/false));
     if (prepared.qr_payload && !*qr_payload) *qr_payload = prepared.qr_payload;
     keys.push_back(std::move(prepared.key));
   }
@@ -72,27 +73,27 @@ StatusOr<std::vector<recog::KeyView>> MemoryService::PrepareRecallFrames(
 }
 
 // The evidence of all frames of the approach, fused.
-recog::Recognition MemoryService::RecognizeFrames(
+recog::Recognition RecallFlow::RecognizeFrames(
     const std::vector<recog::KeyView>& keys) const {
   // The recognizer fuses the frames of one approach per instance (colour
   // averaged, the best verification kept), so a view that one frame misses
   // and another verifies is still recalled.
-  return recognizer_->Recognize(std::span<const recog::KeyView>(keys));
+  return d_.recognizer->Recognize(std::span<const recog::KeyView>(keys));
 }
 
-StatusOr<MemoryService::RecallKey> MemoryService::IdentifyForRecall(
-    const RecallRequest& request, const Task& task) {
-  RecallKey key;
+StatusOr<RecallFlow::Key> RecallFlow::Identify(const RecallRequest& request,
+                                               const Task& task) {
+  Key key;
   auto lookup = [&](const std::string& kind,
                     const std::string& value) -> Status {
     std::optional<int64_t> id;
-    IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
+    IOM_RETURN_IF_ERROR(d_.store->Read([&](store::ReadTxn& txn) -> Status {
       IOM_ASSIGN_OR_RETURN(id, txn.FindInstanceByExplicitKey(kind, value));
       return Status::Ok();
     }));
     key.source = kind;
     key.recognition = id ? ExplicitHit(*id, kind) : ExplicitMiss(kind);
-    ++stats_.recall_explicit_key;
+    ++d_.stats->recall_explicit_key;
     return Status::Ok();
   };
   if (request.object_key) {
@@ -101,14 +102,14 @@ StatusOr<MemoryService::RecallKey> MemoryService::IdentifyForRecall(
   }
   std::optional<std::string> qr;
   IOM_ASSIGN_OR_RETURN(std::vector<recog::KeyView> keys,
-                       PrepareRecallFrames(request, &qr));
+                       PrepareFrames(request, &qr));
   if (qr) {
     IOM_RETURN_IF_ERROR(lookup("qr", *qr));
     return key;
   }
   key.source = "appearance";
   key.recognition = RecognizeFrames(keys);
-  if (config_.recall_verifier == RecallVerifier::kVlm && vlm_ &&
+  if (d_.config->recall_verifier == RecallVerifier::kVlm && d_.vlm &&
       !key.recognition.candidates.empty()) {
     VerifyWithVlm(request, task, key);
   }
@@ -118,14 +119,14 @@ StatusOr<MemoryService::RecallKey> MemoryService::IdentifyForRecall(
 // Shows the VLM the query and each shortlisted instance's key view and fuses
 // its answer with the appearance score. A slow or failing VLM never blocks
 // past its deadline: recall then stands on appearance alone, and says so.
-void MemoryService::VerifyWithVlm(const RecallRequest& request,
-                                  const Task& task, RecallKey& key) {
+void RecallFlow::VerifyWithVlm(const RecallRequest& request, const Task& task,
+                               Key& key) {
   recog::Recognition& r = key.recognition;
   vlm::RecallInput input;
   input.instruction = task.instruction();
   input.query_image = request.image;
   std::vector<recog::Candidate> shown;
-  Status read = store_->Read([&](store::ReadTxn& txn) -> Status {
+  Status read = d_.store->Read([&](store::ReadTxn& txn) -> Status {
     for (const recog::Candidate& c : r.candidates) {
       StatusOr<std::string> jpeg = txn.GetFirstKeyViewJpeg(c.instance_id);
       if (!jpeg.ok()) continue;
@@ -139,20 +140,20 @@ void MemoryService::VerifyWithVlm(const RecallRequest& request,
   if (read.ok() && !shown.empty()) {
     StatusOr<vlm::ChoiceRequest> prompt =
         vlm::BuildRecallRequest(input, vlm::PromptLimits{});
-    choice = prompt.ok()
-                 ? vlm_->Choose(*prompt, clock_->NowMs() +
-                                             config_.recall_vlm_deadline_ms)
-                 : StatusOr<vlm::Choice>(prompt.status());
+    choice = prompt.ok() ? d_.vlm->Choose(*prompt,
+                                          d_.clock->NowMs() +
+                                              d_.config->recall_vlm_deadline_ms)
+                         : StatusOr<vlm::Choice>(prompt.status());
   }
   if (!choice.ok() || shown.empty()) {
-    ++stats_.recall_vlm_fallbacks;
+    ++d_.stats->recall_vlm_fallbacks;
     key.verifier = {{"used", "vlm"},
                     {"status", "fallback"},
                     {"detail", choice.ok() ? std::string("no key views")
                                            : choice.status().ToString()}};
     return;
   }
-  const double w = config_.vlm_recall_weight;
+  const double w = d_.config->vlm_recall_weight;
   std::optional<int64_t> best;
   double best_score = 0;
   for (size_t i = 0; i < shown.size(); ++i) {
@@ -163,7 +164,7 @@ void MemoryService::VerifyWithVlm(const RecallRequest& request,
       best = shown[i].instance_id;
     }
   }
-  r.hit = best && best_score >= config_.accept_threshold;
+  r.hit = best && best_score >= d_.recognizer->config().accept_threshold;
   r.instance_id = r.hit ? best : std::nullopt;
   r.confidence = best_score;
   key.verifier = {
@@ -173,10 +174,10 @@ void MemoryService::VerifyWithVlm(const RecallRequest& request,
        choice->index ? json(shown[*choice->index].instance_id) : json("none")}};
 }
 
-StatusOr<json> MemoryService::Recall(const RecallRequest& request) {
+StatusOr<RecallReply> RecallFlow::Run(const RecallRequest& request) {
   IOM_ASSIGN_OR_RETURN(std::shared_ptr<const Task> task,
-                       FindTask(request.task));
-  IOM_ASSIGN_OR_RETURN(RecallKey key, IdentifyForRecall(request, *task));
+                       d_.FindTask(request.task));
+  IOM_ASSIGN_OR_RETURN(Key key, Identify(request, *task));
   const recog::Recognition& r = key.recognition;
   store::RecallRecord record;
   record.task = task->name();
@@ -191,7 +192,7 @@ StatusOr<json> MemoryService::Recall(const RecallRequest& request) {
   record.procedure = task->probes().front();
   record.detail = r.reason;
   bool ambiguous = false;
-  IOM_RETURN_IF_ERROR(store_->Write([&](store::WriteTxn& txn) -> Status {
+  IOM_RETURN_IF_ERROR(d_.store->Write([&](store::WriteTxn& txn) -> Status {
     if (r.hit) {
       IOM_ASSIGN_OR_RETURN(std::optional<store::ProcedureRecord> stored,
                            txn.GetProcedure(*r.instance_id, task->name()));
@@ -209,21 +210,21 @@ StatusOr<json> MemoryService::Recall(const RecallRequest& request) {
     IOM_ASSIGN_OR_RETURN(record.id, txn.InsertRecall(record));
     return Status::Ok();
   }));
-  ++(r.hit ? stats_.recall_hits : stats_.recall_misses);
-  json out = {
-      {"recall_id", record.id},
-      {"task", task->name()},
-      {"hit", r.hit},
-      {"instance_id", r.instance_id ? json(*r.instance_id) : json(nullptr)},
-      {"procedure", record.procedure},
-      {"kind", store::ToString(record.kind)},
-      {"confidence", r.confidence},
-      {"candidates", CandidatesJson(record.candidates)},
-      {"key_source", key.source},
-      {"frames", request.image.empty() ? 0 : 1 + request.images.size()},
-      {"ambiguous", ambiguous},
-      {"reason", r.reason}};
-  if (!key.verifier.is_null()) out["verifier"] = key.verifier;
+  ++(r.hit ? d_.stats->recall_hits : d_.stats->recall_misses);
+  RecallReply out;
+  out.recall_id = record.id;
+  out.task = task->name();
+  out.hit = r.hit;
+  out.instance_id = r.instance_id;
+  out.procedure = record.procedure;
+  out.kind = record.kind;
+  out.confidence = r.confidence;
+  out.candidates = record.candidates;
+  out.key_source = key.source;
+  out.frames = request.image.empty() ? 0 : 1 + request.images.size();
+  out.ambiguous = ambiguous;
+  out.reason = r.reason;
+  out.verifier = key.verifier;
   return out;
 }
 

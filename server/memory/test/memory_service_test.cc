@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "proto/catalog.h"
+#include "server/api/replies.h"
 #include "tests/support/scenes.h"
 
 namespace iom::memory {
@@ -58,21 +59,27 @@ class MemoryServiceTest : public ::testing::Test {
     r.task = task;
     r.robot_id = "test-robot";
     r.object_key = key;
-    StatusOr<json> out = service_->Recall(r);
+    StatusOr<RecallReply> out = service_->Recall(r);
     EXPECT_TRUE(out.ok()) << out.status().ToString();
-    return out.ok() ? *out : json();
+    return out.ok() ? api::RecallReplyJson(*out) : json();
   }
   json RecallImage(const std::string& task, const std::string& jpeg) {
     RecallRequest r;
     r.task = task;
     r.image = jpeg;
     r.robot_id = "test-robot";
-    StatusOr<json> out = service_->Recall(r);
+    StatusOr<RecallReply> out = service_->Recall(r);
     EXPECT_TRUE(out.ok()) << out.status().ToString();
-    return out.ok() ? *out : json();
+    return out.ok() ? api::RecallReplyJson(*out) : json();
   }
-  StatusOr<MemoryService::EncounterReply> Post(EncounterRequest r) {
-    return service_->PostEncounter(r);
+  // The reply as the REST API renders it, and whether the post created it.
+  struct Posted {
+    json body;
+    bool created = true;
+  };
+  StatusOr<Posted> Post(EncounterRequest r) {
+    IOM_ASSIGN_OR_RETURN(EncounterReply reply, service_->PostEncounter(r));
+    return Posted{api::EncounterReplyJson(reply), reply.created()};
   }
   EncounterRequest Encounter(const std::string& task, const std::string& key,
                              std::vector<ExecutedOp> ops) {

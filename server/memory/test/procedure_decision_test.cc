@@ -79,5 +79,57 @@ TEST(ProcedureDecisionTest, ProbeOnAKnownInstanceJudgesTheStoredProcedure) {
   EXPECT_EQ(d.change.procedure, kRelease);
 }
 
+store::RecallRecord Recalled(int64_t instance_id, const Procedure& k) {
+  store::RecallRecord r;
+  r.task = "microwave";
+  r.hit = true;
+  r.instance_id = instance_id;
+  r.kind = store::RecallKind::kRecalled;
+  r.procedure = k;
+  return r;
+}
+
+// The one "which procedure ran" rule of the encounter flow and the distill
+// job (docs/design.md#self-correction).
+TEST(ProcedureRanTest, TheRecalledProcedureWhenFollowedOnTheSameInstance) {
+  EXPECT_EQ(ProcedureRan(Recalled(3, kRelease), 3, std::nullopt, std::nullopt),
+            kRelease);
+  EXPECT_EQ(ProcedureRan(Recalled(3, kRelease), 3, kRelease, Stored(kOpen)),
+            kRelease);
+}
+
+TEST(ProcedureRanTest, NotTheRecallOfAnotherInstance) {
+  // The robot named instance 4 although the recall hit 3: what it ran was
+  // memory of 3, not of 4.
+  EXPECT_EQ(ProcedureRan(Recalled(3, kRelease), 4, std::nullopt, Stored(kOpen)),
+            std::nullopt);
+  EXPECT_EQ(ProcedureRan(Recalled(3, kRelease), std::nullopt, std::nullopt,
+                         std::nullopt),
+            std::nullopt);
+}
+
+TEST(ProcedureRanTest, NotWhatTheRobotDidNotFollow) {
+  EXPECT_EQ(ProcedureRan(Recalled(3, kRelease), 3, kOpen, std::nullopt),
+            std::nullopt);
+}
+
+TEST(ProcedureRanTest, NotAProbe) {
+  store::RecallRecord probe = Recalled(3, kOpen);
+  probe.kind = store::RecallKind::kProbe;
+  EXPECT_EQ(ProcedureRan(probe, 3, std::nullopt, std::nullopt), std::nullopt);
+}
+
+TEST(ProcedureRanTest, TheStoredProcedureWhenConditionedOnIt) {
+  // No recall (or one not followed), but the robot says it ran exactly the
+  // instance's stored procedure.
+  EXPECT_EQ(ProcedureRan(std::nullopt, 3, kOpen, Stored(kOpen)), kOpen);
+  EXPECT_EQ(ProcedureRan(Recalled(3, kRelease), 3, kOpen, Stored(kOpen)),
+            kOpen);
+  EXPECT_EQ(ProcedureRan(std::nullopt, 3, kRelease, Stored(kOpen)),
+            std::nullopt);
+  EXPECT_EQ(ProcedureRan(std::nullopt, 3, std::nullopt, Stored(kOpen)),
+            std::nullopt);
+}
+
 }  // namespace
 }  // namespace iom::memory
