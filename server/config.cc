@@ -8,6 +8,11 @@
 #include <vector>
 
 #include "server/http/auth.h"
+#include "server/http/server_options.h"
+#include "server/jobs/job_runner.h"
+#include "server/memory/memory_config.h"
+#include "server/recog/recognizer.h"
+#include "server/vlm/vlm_config.h"
 
 namespace iom::daemon {
 namespace {
@@ -45,8 +50,7 @@ void AddOptions(CLI::App& app, DaemonConfig& c) {
                  "open connections before a canned 503")
       ->envname("IOM_MAX_CONNECTIONS")
       ->capture_default_str();
-  app.add_option("--max-connections-per-address",
-                 c.max_connections_per_address,
+  app.add_option("--max-connections-per-address", c.max_connections_per_address,
                  "open connections per client address (0: no cap)")
       ->envname("IOM_MAX_CONNECTIONS_PER_ADDRESS")
       ->capture_default_str();
@@ -199,6 +203,43 @@ class EnvFirstConfig final : public CLI::ConfigBase {
 
 }  // namespace
 
+DaemonConfig DefaultConfig() {
+  DaemonConfig c;
+  const http::ServerOptions http;
+  c.worker_threads = static_cast<int>(http.worker_threads);
+  c.max_connections = static_cast<int>(http.max_connections);
+  c.max_connections_per_address =
+      static_cast<int>(http.max_connections_per_address);
+  c.max_pending_heads_per_address =
+      static_cast<int>(http.max_pending_heads_per_address);
+  c.max_inflight = static_cast<int>(http.max_inflight);
+  c.max_queued = static_cast<int>(http.max_queued);
+  c.header_timeout_ms = static_cast<int>(http.header_timeout.count());
+  const recog::RecognizerConfig recog;
+  c.max_views_per_instance = recog.max_views_per_instance;
+  c.qr = std::string(QrModeName(recog.qr_mode));
+  const memory::MemoryConfig memory;
+  c.add_key_views = memory.add_key_views;
+  c.max_recall_frames =
+      static_cast<int>(memory.request_limits.max_recall_frames);
+  c.ambiguity_threshold = memory.ambiguity_threshold;
+  c.vlm_distill = std::string(distill::VlmModeName(memory.vlm_distill));
+  c.recall_verifier =
+      std::string(memory::RecallVerifierName(memory.recall_verifier));
+  c.recall_vlm_deadline_ms = static_cast<int>(memory.recall_vlm_deadline_ms);
+  c.distill_vlm_deadline_ms = static_cast<int>(memory.distill_vlm_deadline_ms);
+  const vlm::VlmConfig vlm;
+  c.vlm_timeout_ms = static_cast<int>(vlm.request_timeout_ms);
+  c.vlm_max_retries = vlm.max_retries;
+  c.vlm_max_concurrency = vlm.max_concurrency;
+  c.vlm_response_format =
+      std::string(vlm::ResponseFormatName(vlm.response_format));
+  const jobs::JobRunnerOptions jobs;
+  c.job_workers = jobs.workers;
+  c.job_max_attempts = jobs.max_attempts;
+  return c;
+}
+
 ParsedCommandLine ParseCommandLine(int argc, char** argv) {
   ParsedCommandLine parsed;
   DaemonConfig& c = parsed.config;
@@ -284,8 +325,8 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "max-connections = " << c.max_connections << "\n"
       << "max-connections-per-address = " << c.max_connections_per_address
       << "\n"
-      << "max-pending-heads-per-address = "
-      << c.max_pending_heads_per_address << "\n"
+      << "max-pending-heads-per-address = " << c.max_pending_heads_per_address
+      << "\n"
       << "trusted-proxies = " << c.trusted_proxies << "\n"
       << "max-inflight = " << c.max_inflight << "\n"
       << "max-queued = " << c.max_queued << "\n"

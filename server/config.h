@@ -15,6 +15,11 @@
 
 namespace iom::daemon {
 
+// The literals below are the daemon's own defaults. A setting a component
+// owns (marked "component") has no literal here: DefaultConfig() fills it
+// from that component's config (RecognizerConfig{}, MemoryConfig{},
+// RequestLimits{}, http::ServerOptions{}, vlm::VlmConfig{},
+// jobs::JobRunnerOptions{}), so a default is written once.
 struct DaemonConfig {
   std::string listen = "127.0.0.1:8080";
   std::string data_dir = "./data";
@@ -26,48 +31,54 @@ struct DaemonConfig {
   std::string log_level = "info";
   bool synchronous_full = true;
   // HTTP limits.
-  int worker_threads = 32;
-  int max_connections = 512;
+  int worker_threads = 0;   // component
+  int max_connections = 0;  // component
   // Per client address (0: no cap); trusted proxies are exempt and their
   // forwarded clients capped instead (docs/security.md#fair-limits).
-  int max_connections_per_address = 32;
-  int max_pending_heads_per_address = 8;
-  std::string trusted_proxies;  // comma-separated addresses
-  int max_inflight = 0;  // 0: twice the cores
-  int max_queued = 64;
+  int max_connections_per_address = 0;    // component
+  int max_pending_heads_per_address = 0;  // component
+  std::string trusted_proxies;            // comma-separated addresses
+  int max_inflight = 0;                   // component; 0: twice the cores
+  int max_queued = 0;                     // component
+  // The daemon's own: above the HTTP layer's 32 MiB, so a recall or an
+  // encounter with several full-size frames fits.
   int max_body_mb = 64;
-  int header_timeout_ms = 10'000;
+  int header_timeout_ms = 0;  // component
   int shutdown_drain_ms = 10'000;
   // Recognition.
   std::optional<double> accept_threshold;
-  int max_views_per_instance = 8;
+  int max_views_per_instance = 0;  // component
   std::string onnx_model;
-  std::string qr = "auto";  // QR codes in frames: never, auto, always
+  std::string qr;  // component; QR codes in frames: never, auto, always
   // Memory.
-  bool add_key_views = true;
-  int max_recall_frames = 3;  // frames of one recall (image and images)
-  int key_view_workers = 1;   // threads keying frames after the answer
-  int ambiguity_threshold = 2;
-  std::string vlm_distill = "fallback";
-  std::string recall_verifier = "none";
-  int recall_vlm_deadline_ms = 1500;
-  int distill_vlm_deadline_ms = 60'000;
+  bool add_key_views = false;       // component
+  int max_recall_frames = 0;        // component; frames of one recall
+  int key_view_workers = 1;         // threads keying frames after the answer
+  int ambiguity_threshold = 0;      // component
+  std::string vlm_distill;          // component
+  std::string recall_verifier;      // component
+  int recall_vlm_deadline_ms = 0;   // component
+  int distill_vlm_deadline_ms = 0;  // component
   // VLM (off unless vlm_base_url is set).
   std::string vlm_base_url;
   std::string vlm_model = "gpt-4o-mini";
   std::string vlm_api_key;  // from IOM_VLM_API_KEY or vlm_api_key_file
   std::string vlm_api_key_file;
-  int vlm_timeout_ms = 60'000;
-  int vlm_max_retries = 2;
-  int vlm_max_concurrency = 4;
-  std::string vlm_response_format = "json_schema";
+  int vlm_timeout_ms = 0;           // component
+  int vlm_max_retries = 0;          // component
+  int vlm_max_concurrency = 0;      // component
+  std::string vlm_response_format;  // component
   // Jobs.
-  int job_workers = 1;
-  int job_max_attempts = 5;
+  int job_workers = 0;       // component
+  int job_max_attempts = 0;  // component
 };
 
+// A DaemonConfig with every default, the components' included: what the
+// command line, the environment and the config file start from.
+DaemonConfig DefaultConfig();
+
 struct ParsedCommandLine {
-  DaemonConfig config;
+  DaemonConfig config = DefaultConfig();
   // Set when the command line asked for something other than running
   // (--help, --version, --print-config, --hash-token, or an error): print
   // `output` and exit with `exit_code`.
