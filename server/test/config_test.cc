@@ -171,5 +171,39 @@ TEST_F(ConfigPrecedenceTest, PrintConfigShowsTheEffectiveValues) {
   EXPECT_NE(p.output.find("config = " + file + "\n"), std::string::npos);
 }
 
+// DefaultConfig() takes these from the components that own them
+// (RecognizerConfig, MemoryConfig, RequestLimits, ServerOptions, VlmConfig,
+// JobRunnerOptions); they are the values iomd has always shipped with
+// (docs/operations.md).
+TEST_F(ConfigPrecedenceTest, ComponentDefaultsReachTheDaemonUnchanged) {
+  const ParsedCommandLine p = Parse({});
+  ASSERT_FALSE(p.exit_code) << p.output;
+  const DaemonConfig& c = p.config;
+  EXPECT_EQ(c.worker_threads, 32);
+  EXPECT_EQ(c.max_connections, 512);
+  EXPECT_EQ(c.max_connections_per_address, 32);
+  EXPECT_EQ(c.max_pending_heads_per_address, 8);
+  EXPECT_EQ(c.max_inflight, 0);
+  EXPECT_EQ(c.max_queued, 64);
+  EXPECT_EQ(c.max_body_mb, 64);
+  EXPECT_EQ(c.header_timeout_ms, 10'000);
+  EXPECT_FALSE(c.accept_threshold);  // unset: the recognizer's own
+  EXPECT_EQ(c.max_views_per_instance, 8);
+  EXPECT_EQ(c.qr, "auto");
+  EXPECT_TRUE(c.add_key_views);
+  EXPECT_EQ(c.max_recall_frames, 3);
+  EXPECT_EQ(c.ambiguity_threshold, 2);
+  EXPECT_EQ(c.vlm_distill, "fallback");
+  EXPECT_EQ(c.recall_verifier, "none");
+  EXPECT_EQ(c.recall_vlm_deadline_ms, 1500);
+  EXPECT_EQ(c.distill_vlm_deadline_ms, 60'000);
+  EXPECT_EQ(c.vlm_timeout_ms, 60'000);
+  EXPECT_EQ(c.vlm_max_retries, 2);
+  EXPECT_EQ(c.vlm_max_concurrency, 4);
+  EXPECT_EQ(c.vlm_response_format, "json_schema");
+  EXPECT_EQ(c.job_workers, 1);
+  EXPECT_EQ(c.job_max_attempts, 5);
+}
+
 }  // namespace
 }  // namespace iom::daemon
