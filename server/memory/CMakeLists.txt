@@ -1,6 +1,6 @@
 add_library(iom_memory
   memory_service.cc
-  recall.cc
+  recall_flow.cc
   encounter_flow.cc
   encounter_commit.cc
   instances.cc

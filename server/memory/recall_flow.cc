@@ -1,5 +1,5 @@
-// The recall flow: identify the instance, then answer its procedure or the
-// task's uncovering probe (the paper's Eq. for ℳ(φ(x))).
+// RecallFlow (recall_flow.h): identify the instance, then answer its
+// procedure or the task's uncovering probe (the paper's Eq. for ℳ(φ(x))).
 #include <spdlog/spdlog.h>
 
 #include "server/memory/frames.h"
