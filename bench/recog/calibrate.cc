@@ -199,14 +199,20 @@ double MostSimilarUnrelated(const std::vector<QueryEvidence>& ev,
   return g;
 }
 
+// Confidence thresholds the grid tries. The confidence is a logistic fit,
+// not a promise: on COIL its unknown queries topped out near 0.8 while
+// most turned known objects scored 0.8-0.95, so a grid that started at 0.9
+// could only reject them. Which one ships is chosen with objects held out.
+constexpr double kThresholds[] = {0.5, 0.6,  0.7,  0.75, 0.8,  0.85,
+                                  0.9, 0.95, 0.98, 0.99, 0.999};
+
 Rule ChooseRule(const std::vector<Held>& d, double rate, double colour_floor) {
   Rule best{10, 2.0, 1.0, 0.999};
   double best_score = Score(d, best, rate);
   for (int n : {10, 12, 15, 20, 30}) {
-    for (double g = std::ceil(colour_floor * 20) / 20; g <= 1.001;
-         g += 0.05) {
+    for (double g = std::ceil(colour_floor * 20) / 20; g <= 1.001; g += 0.05) {
       for (double mg = 0.05; mg <= 0.401; mg += 0.05) {
-        for (double t : {0.9, 0.95, 0.98, 0.99, 0.999}) {
+        for (double t : kThresholds) {
           const Rule r{n, g, mg, t};
           const double s = Score(d, r, rate);
           if (s > best_score) {
@@ -231,9 +237,8 @@ ScoreModel WithRule(ScoreModel m, const Rule& r) {
 
 QueryOutcome Decide(const QueryEvidence& q, const std::vector<int>& gallery,
                     const ScoreModel& model, double threshold) {
-  QueryOutcome o{.offset = q.offset,
-                 .known = In(gallery, q.object),
-                 .truth = q.object};
+  QueryOutcome o{
+      .offset = q.offset, .known = In(gallery, q.object), .truth = q.object};
   std::vector<Candidate> c = Filter(q, gallery);
   if (c.empty()) return o;
   o.top_score = DecideBest(model, &c);
@@ -261,9 +266,9 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
     const std::vector<int> pair(objs.begin() + p,
                                 objs.begin() + std::min(objs.size(), p + 2));
     const std::vector<int> train = Without(objs, pair);
-    const Rule r = ChooseRule(HeldOutDecisions(ev, train, opt.start),
-                              opt.max_false_rate,
-                              MostSimilarUnrelated(ev, train) + kColourSafety);
+    const Rule r =
+        ChooseRule(HeldOutDecisions(ev, train, opt.start), opt.max_false_rate,
+                   MostSimilarUnrelated(ev, train) + kColourSafety);
     const ScoreModel m = WithRule(Fit(ev, train, opt.start), r);
     const double t = r.threshold;
     std::fprintf(stderr,
@@ -276,8 +281,7 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
       for (size_t h = 0; h + 1 < train.size() + 1; h += 2) {
         const std::vector<int> held(
             train.begin() + h, train.begin() + std::min(train.size(), h + 2));
-        cal.held_out[q.variant].push_back(
-            Decide(q, Without(objs, held), m, t));
+        cal.held_out[q.variant].push_back(Decide(q, Without(objs, held), m, t));
       }
     }
   }

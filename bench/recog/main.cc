@@ -101,9 +101,45 @@ void PrintModel(const Calibration& c) {
 
 // Fits the decision on this run's frames with objects held out and prints
 // the model, its threshold and what it does on objects it never saw.
+// The evidence a previous --calibrate --out wrote ("evidence"), so the
+// decision can be refitted without recomputing keys and verifications.
+std::vector<QueryEvidence> LoadEvidence(const std::string& path) {
+  std::vector<QueryEvidence> ev;
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (!j.is_object() || !j.contains("evidence")) return ev;
+  for (const nlohmann::json& q : j["evidence"]) {
+    QueryEvidence e{.variant = q["variant"],
+                    .base = q["base"],
+                    .object = q["object"],
+                    .offset = q["offset"],
+                    .candidates = {}};
+    for (const nlohmann::json& c : q["candidates"]) {
+      Candidate k;
+      k.instance_id = c[0];
+      k.global_similarity = c[1];
+      k.inliers = c[2];
+      k.inlier_area = c[3];
+      k.hue_similarity = c[4];
+      k.distinct_inliers = c[5];
+      if (c.size() > 6) k.weak_inliers = c[6];
+      if (c.size() > 7) k.coverage = c[7];
+      e.candidates.push_back(k);
+    }
+    ev.push_back(std::move(e));
+  }
+  return ev;
+}
+
 void RunCalibration(const Coil& coil, const AccuracyOptions& o,
-                    nlohmann::json* json) {
-  const std::vector<QueryEvidence> ev = CollectEvidence(coil, o);
+                    const std::string& evidence_in, nlohmann::json* json) {
+  const std::vector<QueryEvidence> ev = evidence_in.empty()
+                                            ? CollectEvidence(coil, o)
+                                            : LoadEvidence(evidence_in);
+  if (ev.empty()) {
+    std::fprintf(stderr, "no evidence (--evidence %s)\n", evidence_in.c_str());
+    return;
+  }
   CalibrateOptions co;
   co.start = o.config.score;
   const Calibration c = Calibrate(ev, co);
@@ -111,7 +147,8 @@ void RunCalibration(const Coil& coil, const AccuracyOptions& o,
     nlohmann::json cands = nlohmann::json::array();
     for (const Candidate& k : q.candidates) {
       cands.push_back({k.instance_id, k.global_similarity, k.inliers,
-                       k.inlier_area, k.hue_similarity, k.distinct_inliers});
+                       k.inlier_area, k.hue_similarity, k.distinct_inliers,
+                       k.weak_inliers, k.coverage});
     }
     (*json)["evidence"].push_back({{"variant", q.variant},
                                    {"base", q.base},
@@ -200,7 +237,7 @@ int main(int argc, char** argv) {
   using namespace iom::recog::bench;
   CLI::App app{"IOM recognition benchmark"};
   std::string data = std::string(IOM_SOURCE_DIR) + "/../shared/data/coil-dev";
-  std::string out, local = "orb", onnx;
+  std::string out, local = "orb", onnx, evidence_in;
   std::string variants = "clean,light,clutter,inplace,views3,clutter+region";
   bool quick = false, calibrate = false, no_accuracy = false,
        no_latency = false, legacy = false, sim = false;
@@ -216,6 +253,9 @@ int main(int argc, char** argv) {
   app.add_flag("--calibrate", calibrate,
                "fit the decision on these frames (objects held out), print "
                "the model, its threshold and held-out figures");
+  app.add_option("--evidence", evidence_in,
+                 "with --calibrate: refit on the evidence a previous "
+                 "--calibrate --out wrote instead of recomputing it");
   app.add_flag("--legacy-model", legacy,
                "the decision shipped until 2026-12-16 (for before/after)");
   app.add_flag("--no-accuracy", no_accuracy, "skip the accuracy part");
@@ -292,7 +332,7 @@ int main(int argc, char** argv) {
       }
     }
     if (calibrate) {
-      RunCalibration(coil, ao, &json);
+      RunCalibration(coil, ao, evidence_in, &json);
     } else {
       PrintAccuracy(RunAccuracy(coil, ao), ao, &json);
     }

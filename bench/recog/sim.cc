@@ -31,10 +31,10 @@ void Dump(const SimOptions& o, const Frame& q, const Recognition& r,
   const Rivals v = StrongestRivals(r.candidates);
   const int64_t truth = InstanceId(q.task, q.instance);
   std::fprintf(
-      stderr, "sim,%s,%d,%d,%d,%.3f,%.3f,%d,%d,%.3f,%.3f,%.3f,%d,%.3f\n",
+      stderr, "sim,%s,%d,%d,%d,%.3f,%.3f,%d,%d,%.3f,%.3f,%.3f,%d,%.3f,%.3f\n",
       o.tasks[q.task].c_str(), q.known, b.instance_id == truth, r.hit,
       b.global_similarity, b.hue_similarity, b.inliers, b.distinct_inliers,
-      b.inlier_area, v.global, v.hue, v.inliers, r.confidence);
+      b.inlier_area, v.global, v.hue, v.inliers, r.confidence, b.coverage);
   if (!r.hit || (q.known && b.instance_id == truth)) return;
   const std::string stem = o.dump_dir + "/" + std::to_string(truth) + "_" +
                            std::to_string(b.instance_id);

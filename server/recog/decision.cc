@@ -97,12 +97,20 @@ double DecideBest(const ScoreModel& m, std::vector<Candidate>* candidates) {
 bool Accept(const ScoreModel& m, const std::vector<Candidate>& ranked,
             double confidence, double threshold) {
   if (ranked.empty()) return false;
-  if (confidence >= threshold) return true;
   const Candidate& best = ranked[0];
   // Judged against the strongest rival of the gallery on the same kind of
   // evidence, not only the instance ranked second: a look-alike that
   // verifies may rank below a colour-similar instance without inliers.
   const Rivals r = StrongestRivals(ranked);
+  // The confidence accepts when the evidence agrees: the best instance is
+  // also ahead of every other in colour or in the lighting-tolerant hue
+  // similarity, or it verifies. Ranked first on a few inliers near what
+  // unrelated pairs reach while another instance looks more alike is how
+  // unknown COIL objects reached confidence 0.8-0.98.
+  const bool agrees =
+      best.global_similarity > r.global || best.hue_similarity > r.hue ||
+      (m.verified_inliers > 0 && best.distinct_inliers >= m.verified_inliers);
+  if (confidence >= threshold && agrees) return true;
   if (m.verified_inliers > 0 && best.distinct_inliers >= m.verified_inliers &&
       2 * r.inliers < best.inliers) {
     return true;
@@ -127,11 +135,13 @@ Candidate FuseFrames(int64_t instance_id,
     out.hue_similarity /= n;
   }
   for (const Candidate& c : per_frame) {
+    out.weak_inliers = std::max(out.weak_inliers, c.weak_inliers);
     if (c.inliers > out.inliers ||
         (c.inliers == out.inliers && c.inlier_area > out.inlier_area)) {
       out.inliers = c.inliers;
       out.inlier_area = c.inlier_area;
       out.distinct_inliers = c.distinct_inliers;
+      out.coverage = c.coverage;
     }
   }
   return out;

@@ -111,12 +111,14 @@ std::vector<Candidate> GatherEvidence(
       if (m.inliers >= config.decisive_inliers && after_decisive < 0) {
         after_decisive = 0;
       }
-      if (m.inliers > 0) found.push_back({f, v.instance_id, std::move(m)});
+      if (m.weak_inliers > 0) found.push_back({f, v.instance_id, std::move(m)});
     }
   }
   for (const Verified& v : found) {
     Candidate c{v.instance_id, 0, 0, v.match.inliers, v.match.inlier_area};
     c.distinct_inliers = DistinctInliers(v, nearest);
+    c.weak_inliers = v.match.weak_inliers;
+    c.coverage = v.match.coverage;
     by_instance[v.instance_id].verified.push_back(c);
   }
   if (verified != nullptr) *verified = done;

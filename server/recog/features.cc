@@ -23,6 +23,16 @@ constexpr int kGlobalMaxSide = 256;
 constexpr float kCentreSigma = 0.22f;
 // The same for the keypoint budget (wider: object outlines matter).
 constexpr float kKeypointSigma = 0.3f;
+// Detected before the grid spread keeps max_features: the spread needs
+// candidates in every cell, and clutter takes most of the strongest.
+constexpr int kOverDetect = 4;
+// ORB's pyramid (OpenCV's defaults: 8 levels 1.2 apart, 1.2^7 = 3.6x of
+// scale) and its 31-px patch; the border left out equals the patch.
+constexpr float kOrbScaleFactor = 1.2f;
+constexpr int kOrbLevels = 8, kOrbPatchSize = 31, kOrbEdgeThreshold = 31;
+// A lower FAST threshold than the default 20: object faces under indoor
+// light are low-contrast.
+constexpr int kOrbFastThreshold = 12;
 
 void AddPixel(const cv::Vec3b& hsv, float weight, float* hist) {
   const int sb = hsv[1] * kSatBins / 256, vb = hsv[2] * kValBins / 256;
@@ -52,15 +62,16 @@ void HellingerNormalize(std::vector<float>* v) {
 cv::Ptr<cv::Feature2D> MakeDetector(const KeyConfig& c) {
   switch (c.local_kind) {
     case LocalFeatureKind::kOrb:
-      // A lower FAST threshold than the default 20: object faces under
-      // indoor light are low-contrast.
       // Over-detect; SpreadKeypoints trims to max_features.
-      return cv::ORB::create(c.max_features * 4, 1.2f, 8, 31, 0, 2,
-                             cv::ORB::HARRIS_SCORE, 31, 12);
+      return cv::ORB::create(c.max_features * kOverDetect, kOrbScaleFactor,
+                             kOrbLevels, kOrbEdgeThreshold, 0, 2,
+                             cv::ORB::HARRIS_SCORE, kOrbPatchSize,
+                             kOrbFastThreshold);
     case LocalFeatureKind::kAkaze:
       return cv::AKAZE::create(cv::AKAZE::DESCRIPTOR_MLDB, 0, 3, 0.0008f);
     case LocalFeatureKind::kSift:
-      return cv::SIFT::create(c.max_features * 4, 3, 0.03, 10, 1.6, CV_8U);
+      return cv::SIFT::create(c.max_features * kOverDetect, 3, 0.03, 10, 1.6,
+                              CV_8U);
     case LocalFeatureKind::kNone:
       break;
   }

@@ -198,6 +198,12 @@ struct Candidate {
   int distinct_inliers = 0;
   // Lighting-tolerant colour similarity (chromatic hue marginals).
   double hue_similarity = 0;
+  // Inliers of the best plausible homography, also below the verified
+  // floor (VerifyConfig::min_inliers): weak geometric support.
+  int weak_inliers = 0;
+  // Share of the stored view's object the best verification's inliers
+  // span (LocalMatch::coverage).
+  double coverage = 0;
 };
 
 struct Recognition {

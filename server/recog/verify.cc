@@ -1,5 +1,6 @@
 #include "server/recog/verify.h"
 
+#include <algorithm>
 #include <cstring>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
@@ -19,14 +20,18 @@ struct Nearest2 {
   int d1 = 1 << 30, d2 = 1 << 30;
 };
 
+// ORB's descriptor: 256 binary tests, 32 bytes (DescriptorBytes(kOrb)).
+constexpr size_t kOrbBytes = 32;
+
 // Hamming distance of two 32-byte ORB descriptors. Built for the popcnt
 // instruction and chosen at run time: OpenCV's generic matcher costs ~5 ms
 // per 500×500 pair on this build, this loop a fraction of that.
 __attribute__((target("popcnt"))) int Hamming32Popcnt(const uint8_t* a,
                                                       const uint8_t* b) {
   uint64_t x[4], y[4];
-  std::memcpy(x, a, 32);
-  std::memcpy(y, b, 32);
+  static_assert(sizeof(x) == kOrbBytes);
+  std::memcpy(x, a, kOrbBytes);
+  std::memcpy(y, b, kOrbBytes);
   return __builtin_popcountll(x[0] ^ y[0]) + __builtin_popcountll(x[1] ^ y[1]) +
          __builtin_popcountll(x[2] ^ y[2]) + __builtin_popcountll(x[3] ^ y[3]);
 }
@@ -36,10 +41,10 @@ std::vector<Nearest2> Knn2(const KeyView& q, const KeyView& s, Distance dist) {
   const size_t nq = q.keypoints.size(), ns = s.keypoints.size();
   std::vector<Nearest2> out(nq);
   for (size_t i = 0; i < nq; ++i) {
-    const uint8_t* a = q.descriptors.data() + i * 32;
+    const uint8_t* a = q.descriptors.data() + i * kOrbBytes;
     Nearest2& n = out[i];
     for (size_t j = 0; j < ns; ++j) {
-      const int d = dist(a, s.descriptors.data() + j * 32);
+      const int d = dist(a, s.descriptors.data() + j * kOrbBytes);
       if (d < n.d1) {
         n.d2 = n.d1;
         n.d1 = d;
@@ -141,6 +146,29 @@ double InlierArea(const std::vector<cv::Point2f>& points,
   return std::min(1.0, (x1 - x0) * (y1 - y0) / frame);
 }
 
+double BoxArea(const std::vector<cv::Point2f>& points,
+               const std::vector<uchar>* mask) {
+  float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (mask != nullptr && !(*mask)[i]) continue;
+    x0 = std::min(x0, points[i].x);
+    y0 = std::min(y0, points[i].y);
+    x1 = std::max(x1, points[i].x);
+    y1 = std::max(y1, points[i].y);
+  }
+  return x1 < x0 ? 0.0 : double{x1 - x0} * (y1 - y0);
+}
+
+// Share of the stored view's keypoint extent that the inliers span there.
+double Coverage(const std::vector<cv::Point2f>& dst,
+                const std::vector<uchar>& mask, const KeyView& stored) {
+  std::vector<cv::Point2f> all;
+  all.reserve(stored.keypoints.size());
+  for (const Keypoint& k : stored.keypoints) all.emplace_back(k.x, k.y);
+  const double extent = BoxArea(all, nullptr);
+  return extent <= 0 ? 0 : std::min(1.0, BoxArea(dst, &mask) / extent);
+}
+
 }  // namespace
 
 LocalMatch VerifyLocal(const KeyView& query, const KeyView& stored,
@@ -155,7 +183,8 @@ LocalMatch VerifyLocal(const KeyView& query, const KeyView& stored,
     const std::vector<cv::DMatch> good =
         PutativeMatches(query, stored, config.ratio, &result.nearest);
     result.matches = static_cast<int>(good.size());
-    if (result.matches < config.min_inliers) return result;
+    if (result.matches < std::min(config.min_inliers, config.min_weak_matches))
+      return result;
     std::vector<cv::Point2f> src, dst;
     for (const cv::DMatch& m : good) {
       const Keypoint& a = query.keypoints[m.queryIdx];
@@ -164,12 +193,16 @@ LocalMatch VerifyLocal(const KeyView& query, const KeyView& stored,
       dst.emplace_back(b.x, b.y);
     }
     std::vector<uchar> mask;
-    const cv::Mat h = cv::findHomography(
-        src, dst, cv::USAC_MAGSAC, config.reproj_threshold, mask, 2000, 0.995);
+    const cv::Mat h =
+        cv::findHomography(src, dst, cv::USAC_MAGSAC, config.reproj_threshold,
+                           mask, config.max_iterations, config.confidence);
     const int inliers = cv::countNonZero(mask);
-    if (inliers >= config.min_inliers && Plausible(h, src, mask)) {
+    if (!Plausible(h, src, mask)) return result;
+    result.weak_inliers = inliers;
+    if (inliers >= config.min_inliers) {
       result.inliers = inliers;
       result.inlier_area = InlierArea(src, mask, query);
+      result.coverage = Coverage(dst, mask, stored);
       for (size_t i = 0; i < good.size(); ++i) {
         if (mask[i]) result.inlier_queries.push_back(good[i].queryIdx);
       }
@@ -177,6 +210,7 @@ LocalMatch VerifyLocal(const KeyView& query, const KeyView& stored,
   } catch (const cv::Exception&) {
     // Degenerate point sets make the estimator throw; that is "no geometry".
     result.inliers = 0;
+    result.weak_inliers = 0;
     result.inlier_queries.clear();
   }
   return result;

@@ -170,6 +170,23 @@ TEST(DecisionRuleTest, RanksAndAcceptsOnEitherKindOfEvidence) {
   EXPECT_FALSE(Accept(m, shared, 0, t));
   shared[0].distinct_inliers = 30;
   EXPECT_TRUE(Accept(m, shared, 0, t));
+  // Ranked first on a few inliers (what unrelated pairs reach) while
+  // another instance looks more alike: even a high confidence is a miss,
+  // the evidence does not agree. The same inliers with the colour ahead
+  // of every rival, or enough distinct inliers to verify, are a hit.
+  std::vector<Candidate> spurious = {Evidence(1, 0.50, 0),
+                                     Evidence(2, 0.40, 11)};
+  DecideBest(m, &spurious);
+  ASSERT_EQ(spurious[0].instance_id, 2);
+  EXPECT_FALSE(Accept(m, spurious, 0.999, t));
+  spurious[0].global_similarity = 0.55;
+  EXPECT_TRUE(Accept(m, spurious, 0.999, t));
+  spurious[0].global_similarity = 0.40;
+  spurious[0].hue_similarity = 0.90;  // colour changed by the light
+  EXPECT_TRUE(Accept(m, spurious, 0.999, t));
+  spurious[0].hue_similarity = 0.40;
+  spurious[0].inliers = spurious[0].distinct_inliers = m.verified_inliers;
+  EXPECT_TRUE(Accept(m, spurious, 0.999, t));
   // Weak evidence everywhere: a miss.
   std::vector<Candidate> weak = {Evidence(1, 0.45, 0), Evidence(2, 0.40, 0)};
   EXPECT_FALSE(Accept(m, weak, DecideBest(m, &weak), t));
