@@ -103,12 +103,13 @@ bool Accept(const ScoreModel& m, const std::vector<Candidate>& ranked,
   // verifies may rank below a colour-similar instance without inliers.
   const Rivals r = StrongestRivals(ranked);
   // The confidence accepts when the evidence agrees: the best instance is
-  // also ahead of every other in colour or in the lighting-tolerant hue
-  // similarity, or it verifies. Ranked first on a few inliers near what
-  // unrelated pairs reach while another instance looks more alike is how
-  // unknown COIL objects reached confidence 0.8-0.98.
+  // also ahead of every other in colour, or it verifies. Ranked first on a
+  // few inliers near what unrelated pairs reach while another instance
+  // looks more alike is how unknown COIL objects reached confidence
+  // 0.8-0.98. Hue agreement (which tolerates lighting) was tried too: it
+  // let such unknowns through in the held-out folds (docs/recognition.md).
   const bool agrees =
-      best.global_similarity > r.global || best.hue_similarity > r.hue ||
+      best.global_similarity > r.global ||
       (m.verified_inliers > 0 && best.distinct_inliers >= m.verified_inliers);
   if (confidence >= threshold && agrees) return true;
   if (m.verified_inliers > 0 && best.distinct_inliers >= m.verified_inliers &&

@@ -182,8 +182,9 @@ TEST(DecisionRuleTest, RanksAndAcceptsOnEitherKindOfEvidence) {
   spurious[0].global_similarity = 0.55;
   EXPECT_TRUE(Accept(m, spurious, 0.999, t));
   spurious[0].global_similarity = 0.40;
-  spurious[0].hue_similarity = 0.90;  // colour changed by the light
-  EXPECT_TRUE(Accept(m, spurious, 0.999, t));
+  // Hue alone does not agree: unrelated objects share hues.
+  spurious[0].hue_similarity = 0.90;
+  EXPECT_FALSE(Accept(m, spurious, 0.999, t));
   spurious[0].hue_similarity = 0.40;
   spurious[0].inliers = spurious[0].distinct_inliers = m.verified_inliers;
   EXPECT_TRUE(Accept(m, spurious, 0.999, t));
