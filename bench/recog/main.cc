@@ -99,8 +99,6 @@ void PrintModel(const Calibration& c) {
       m.verified_inliers, m.colour_min, m.colour_margin, c.threshold);
 }
 
-// Fits the decision on this run's frames with objects held out and prints
-// the model, its threshold and what it does on objects it never saw.
 // The evidence a previous --calibrate --out wrote ("evidence"), so the
 // decision can be refitted without recomputing keys and verifications.
 std::vector<QueryEvidence> LoadEvidence(const std::string& path) {
@@ -131,6 +129,9 @@ std::vector<QueryEvidence> LoadEvidence(const std::string& path) {
   return ev;
 }
 
+// Fits the decision on this run's frames (or on saved evidence) with
+// objects held out and prints the model, its threshold and what it does on
+// objects it never saw.
 void RunCalibration(const Coil& coil, const AccuracyOptions& o,
                     const std::string& evidence_in, nlohmann::json* json) {
   const std::vector<QueryEvidence> ev = evidence_in.empty()

@@ -128,24 +128,7 @@ bool Plausible(const cv::Mat& h, const std::vector<cv::Point2f>& src,
   return scale > 1.0 / 16 && scale < 16;
 }
 
-// The share of the query frame spanned by the inliers' bounding box: a match
-// confined to a small patch (a keypad, a logo, a stretch of floor that many
-// objects share) is weaker evidence than one spread over the whole object.
-double InlierArea(const std::vector<cv::Point2f>& points,
-                  const std::vector<uchar>& mask, const KeyView& query) {
-  float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
-  for (size_t i = 0; i < points.size(); ++i) {
-    if (!mask[i]) continue;
-    x0 = std::min(x0, points[i].x);
-    y0 = std::min(y0, points[i].y);
-    x1 = std::max(x1, points[i].x);
-    y1 = std::max(y1, points[i].y);
-  }
-  const double frame = static_cast<double>(query.width) * query.height;
-  if (x1 < x0 || frame <= 0) return 0;
-  return std::min(1.0, (x1 - x0) * (y1 - y0) / frame);
-}
-
+// Area of the bounding box of the points (those set in `mask`, if any).
 double BoxArea(const std::vector<cv::Point2f>& points,
                const std::vector<uchar>* mask) {
   float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
@@ -157,6 +140,16 @@ double BoxArea(const std::vector<cv::Point2f>& points,
     y1 = std::max(y1, points[i].y);
   }
   return x1 < x0 ? 0.0 : double{x1 - x0} * (y1 - y0);
+}
+
+// The share of the query frame spanned by the inliers' bounding box: a match
+// confined to a small patch (a keypad, a logo, a stretch of floor that many
+// objects share) is weaker evidence than one spread over the whole object.
+double InlierArea(const std::vector<cv::Point2f>& points,
+                  const std::vector<uchar>& mask, const KeyView& query) {
+  const double frame = static_cast<double>(query.width) * query.height;
+  if (frame <= 0) return 0;
+  return std::min(1.0, BoxArea(points, &mask) / frame);
 }
 
 // Share of the stored view's keypoint extent that the inliers span there.

@@ -44,6 +44,27 @@ class DecisionTest : public ::testing::Test {
   int64_t next_view_ = 1;
 };
 
+// A verification reports how much of the stored object its inliers span
+// and its inliers below the verified floor too: a textured object turned
+// 10° spans much of its stored keypoint extent; a weakly textured object
+// turned 30° verifies nothing.
+TEST_F(DecisionTest, VerificationReportsCoverageAndWeakInliers) {
+  Register(1, Coil("obj1__0"));
+  Register(2, Coil("obj2__0"));
+  const Recognition r = rec_->Recognize(Coil("obj1__10"));
+  ASSERT_FALSE(r.candidates.empty());
+  const Candidate& c = r.candidates[0];
+  ASSERT_EQ(c.instance_id, 1);
+  ASSERT_GE(c.inliers, 10);
+  EXPECT_GT(c.coverage, 0.3);
+  EXPECT_LE(c.coverage, 1.0);
+  EXPECT_EQ(c.weak_inliers, c.inliers);
+  for (const Candidate& k : rec_->Recognize(Coil("obj2__30")).candidates) {
+    EXPECT_EQ(k.inliers, 0) << k.instance_id;
+    EXPECT_EQ(k.coverage, 0) << k.instance_id;
+  }
+}
+
 // Object 2 (a small, weakly textured object) never reaches the verified
 // inlier count turned by 30°: it is recalled on its colour evidence.
 TEST_F(DecisionTest, TurnedWeaklyTexturedObjectRecalledOnAppearance) {
