@@ -44,6 +44,27 @@ class DecisionTest : public ::testing::Test {
   int64_t next_view_ = 1;
 };
 
+// A verification reports how much of the stored object its inliers span
+// and its inliers below the verified floor too: a textured object turned
+// 10° spans much of its stored keypoint extent; a weakly textured object
+// turned 30° verifies nothing.
+TEST_F(DecisionTest, VerificationReportsCoverageAndWeakInliers) {
+  Register(1, Coil("obj1__0"));
+  Register(2, Coil("obj2__0"));
+  const Recognition r = rec_->Recognize(Coil("obj1__10"));
+  ASSERT_FALSE(r.candidates.empty());
+  const Candidate& c = r.candidates[0];
+  ASSERT_EQ(c.instance_id, 1);
+  ASSERT_GE(c.inliers, 10);
+  EXPECT_GT(c.coverage, 0.3);
+  EXPECT_LE(c.coverage, 1.0);
+  EXPECT_EQ(c.weak_inliers, c.inliers);
+  for (const Candidate& k : rec_->Recognize(Coil("obj2__30")).candidates) {
+    EXPECT_EQ(k.inliers, 0) << k.instance_id;
+    EXPECT_EQ(k.coverage, 0) << k.instance_id;
+  }
+}
+
 // Object 2 (a small, weakly textured object) never reaches the verified
 // inlier count turned by 30°: it is recalled on its colour evidence.
 TEST_F(DecisionTest, TurnedWeaklyTexturedObjectRecalledOnAppearance) {
@@ -170,6 +191,24 @@ TEST(DecisionRuleTest, RanksAndAcceptsOnEitherKindOfEvidence) {
   EXPECT_FALSE(Accept(m, shared, 0, t));
   shared[0].distinct_inliers = 30;
   EXPECT_TRUE(Accept(m, shared, 0, t));
+  // Ranked first on a few inliers (what unrelated pairs reach) while
+  // another instance looks more alike: even a high confidence is a miss,
+  // the evidence does not agree. The same inliers with the colour ahead
+  // of every rival, or enough distinct inliers to verify, are a hit.
+  std::vector<Candidate> spurious = {Evidence(1, 0.50, 0),
+                                     Evidence(2, 0.40, 11)};
+  DecideBest(m, &spurious);
+  ASSERT_EQ(spurious[0].instance_id, 2);
+  EXPECT_FALSE(Accept(m, spurious, 0.999, t));
+  spurious[0].global_similarity = 0.55;
+  EXPECT_TRUE(Accept(m, spurious, 0.999, t));
+  spurious[0].global_similarity = 0.40;
+  // Hue alone does not agree: unrelated objects share hues.
+  spurious[0].hue_similarity = 0.90;
+  EXPECT_FALSE(Accept(m, spurious, 0.999, t));
+  spurious[0].hue_similarity = 0.40;
+  spurious[0].inliers = spurious[0].distinct_inliers = m.verified_inliers;
+  EXPECT_TRUE(Accept(m, spurious, 0.999, t));
   // Weak evidence everywhere: a miss.
   std::vector<Candidate> weak = {Evidence(1, 0.45, 0), Evidence(2, 0.40, 0)};
   EXPECT_FALSE(Accept(m, weak, DecideBest(m, &weak), t));
