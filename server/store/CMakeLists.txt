@@ -34,6 +34,7 @@ target_link_libraries(iom_store
 
 iom_test(store_test
   SOURCES
+    test/change_seq_test.cc
     test/concurrency_test.cc
     test/migration_test.cc
     test/recall_log_test.cc

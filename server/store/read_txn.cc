@@ -199,6 +199,16 @@ Status ReadTxn::ForEachKeyView(const KeyViewVisitor& visit) {
   }
 }
 
+StatusOr<int64_t> ReadTxn::KeyViewChangeSeq() {
+  IOM_ASSIGN_OR_RETURN(
+      Statement st,
+      db_.Prepare("SELECT seq FROM key_view_change_seq WHERE id = 1",
+                  "read key view change seq"));
+  IOM_ASSIGN_OR_RETURN(bool row, st.Step());
+  if (!row) return Internal("store: key_view_change_seq has no row");
+  return st.Int(0);
+}
+
 StatusOr<std::string> ReadTxn::GetKeyViewJpeg(int64_t key_view_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,

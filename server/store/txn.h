@@ -60,6 +60,10 @@ class ReadTxn {
   // Every key view of every instance, oldest first; for rebuilding the
   // in-memory recognition index at start.
   Status ForEachKeyView(const KeyViewVisitor& visit);
+  // The change sequence of instances and key views (migration 0004): grows
+  // by one with every insert, delete or replace, never goes down. A saved
+  // recognition index records it to tell whether it is behind the store.
+  StatusOr<int64_t> KeyViewChangeSeq();
   // "" if the view was stored without an image.
   StatusOr<std::string> GetKeyViewJpeg(int64_t key_view_id);
   // The JPEG of the instance's oldest key view; kNotFound if it has none.
