@@ -10,6 +10,8 @@ add_library(iom_recog
   vote_index.cc
   image.cc
   index.cc
+  index_codec.cc
+  index_file.cc
   key_view.cc
   key_view_policy.cc
   prepare.cc
@@ -23,7 +25,7 @@ target_link_libraries(iom_recog
   PRIVATE ${IOM_OPENCV_LIBS} Eigen3::Eigen Threads::Threads)
 target_include_directories(iom_recog PRIVATE ${OpenCV_INCLUDE_DIRS})
 # QR codes are read with zbar (Debian's OpenCV has no QR decoder).
-target_link_libraries(iom_recog PRIVATE PkgConfig::ZBAR)
+target_link_libraries(iom_recog PRIVATE PkgConfig::ZBAR ZLIB::ZLIB)
 target_include_directories(iom_recog SYSTEM PRIVATE /usr/include/hnswlib)
 # hnswlib 0.6.2's SSE prefetch reads one slot past a full upper-layer link
 # list (inside malloc's rounding, so harmless in a release build, but ASan
@@ -39,6 +41,7 @@ iom_test(recog_test
     test/decision_test.cc
     test/image_test.cc
     test/index_test.cc
+    test/index_snapshot_test.cc
     test/key_view_test.cc
     test/key_view_policy_test.cc
     test/vote_index_test.cc

@@ -1,4 +1,4 @@
-// Internal: CRC-32 (IEEE 802.3, as zlib computes it).
+// Internal: CRC-32 (IEEE 802.3), computed by zlib's crc32.
 #ifndef IOM_SERVER_RECOG_CHECKSUM_H_
 #define IOM_SERVER_RECOG_CHECKSUM_H_
 

@@ -7,7 +7,9 @@
 //   n × DescriptorBytes(kind) descriptor bytes, u32 CRC-32 of all before.
 #include "server/recog/key_view.h"
 
-#include <array>
+#include <zlib.h>
+
+#include <algorithm>
 #include <bit>
 #include <cmath>
 
@@ -107,20 +109,15 @@ bool ValidKind(uint8_t k) {
 }  // namespace
 
 uint32_t Crc32(std::string_view data) {
-  static const auto table = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  uint32_t crc = 0xFFFFFFFFu;
-  for (char ch : data) {
-    crc = table[(crc ^ static_cast<uint8_t>(ch)) & 0xFF] ^ (crc >> 8);
+  // zlib's crc32 takes a uInt length: feed larger inputs in pieces.
+  uLong crc = crc32(0L, Z_NULL, 0);
+  while (!data.empty()) {
+    const size_t n = std::min<size_t>(data.size(), 1u << 30);
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(data.data()),
+                static_cast<uInt>(n));
+    data.remove_prefix(n);
   }
-  return crc ^ 0xFFFFFFFFu;
+  return static_cast<uint32_t>(crc);
 }
 
 std::string_view LocalFeatureKindName(LocalFeatureKind kind) {

@@ -99,9 +99,9 @@ class Recognizer::Impl {
     if (c.key.local_kind == LocalFeatureKind::kOrb) {
       vote_index_ = std::make_unique<VoteIndex>(VoteIndexConfig{
           .descriptor_bytes = DescriptorBytes(LocalFeatureKind::kOrb),
-          .tables = 4,
-          .bits = 16,
-          .max_per_view = 300,
+          .tables = kVoteTables,
+          .bits = kVoteBits,
+          .max_per_view = kVoteMaxPerView,
           .seed = c.seed});
     }
     verify_.ratio = c.match_ratio;

@@ -22,16 +22,34 @@
 
 namespace iom::recog {
 
+// Defaults, with why:
+// Four tables: a matching descriptor pair differing in d of 256 bits
+// collides in one 16-bit table with p = (1 - d/256)^16 (0.28 at d = 20);
+// four tables give it 1 - (1 - p)^4 (0.73) to vote, while a query of 500
+// descriptors still makes only 2,000 bucket lookups.
+inline constexpr int kVoteTables = 4;
+// 16 bits: 65,536 buckets per table, so 10^5 views x 300 descriptors fill a
+// bucket with ~460 entries on average (uniform hashes; real ones are
+// skewed, hence the stop-word cap); each extra bit halves the noise per
+// bucket but also lowers p above.
+inline constexpr int kVoteBits = 16;
+// 300 strongest descriptors of a view (of max_features = 500): the weakest
+// corners are the least repeatable; 300 keeps the tables at ~10 KB a view
+// (tables x 300 x 8 bytes) instead of ~16 KB.
+inline constexpr int kVoteMaxPerView = 300;
+// See VoteIndexConfig::max_bucket_votes.
+inline constexpr size_t kVoteMaxBucketVotes = 256;
+
 struct VoteIndexConfig {
   int descriptor_bytes = 32;  // ORB
-  int tables = 4;
-  int bits = 16;           // per table: 2^bits buckets
-  int max_per_view = 300;  // strongest descriptors indexed per view
+  int tables = kVoteTables;
+  int bits = kVoteBits;  // per table: 2^bits buckets
+  int max_per_view = kVoteMaxPerView;  // strongest descriptors per view
   // A bucket shared by more views than this says nothing about any one of
   // them (a stop word) and is skipped by Search; in a store of 10^5 views
   // the average bucket holds ~1,800 entries and counting them all cost
   // ~150 ms a query. Small stores never reach it.
-  size_t max_bucket_votes = 256;
+  size_t max_bucket_votes = kVoteMaxBucketVotes;
   uint64_t seed = 42;
 };
 
