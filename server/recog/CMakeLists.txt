@@ -48,6 +48,7 @@ iom_test(recog_test
     test/onnx_test.cc
     test/prepare_test.cc
     test/recognizer_test.cc
+    test/recognizer_index_test.cc
     test/region_test.cc
     test/test_images.cc
   LIBS iom_recog ${IOM_OPENCV_LIBS} opencv_objdetect Threads::Threads

@@ -322,6 +322,9 @@ bool DescriptorIndex::Holds(uint64_t label,
                             std::span<const float> vector) const {
   return impl_->Holds(label, vector);
 }
+void DescriptorIndex::Clear() {
+  impl_ = std::make_unique<Impl>(impl_->config());
+}
 std::vector<uint64_t> DescriptorIndex::Labels() const {
   return impl_->Labels();
 }

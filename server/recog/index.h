@@ -74,6 +74,8 @@ class DescriptorIndex {
   // True when `label` is present with exactly `vector` (a loaded index
   // already holds the view: nothing to add).
   bool Holds(uint64_t label, std::span<const float> vector) const;
+  // Forgets every vector (and the graph).
+  void Clear();
   // Every label present, in no particular order.
   std::vector<uint64_t> Labels() const;
 

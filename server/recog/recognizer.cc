@@ -1,6 +1,7 @@
 #include "server/recog/recognizer.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -46,6 +47,15 @@ double Intersection(const std::vector<float>& a, const std::vector<float>& b) {
     s += std::min(double{a[i]} * a[i], double{b[i]} * b[i]);
   }
   return s;
+}
+
+// Heap bytes of one stored key (vectors, keypoints, descriptors) plus the
+// StoredView, its shared_ptr control block and the three map entries.
+size_t ViewBytes(const KeyView& k) {
+  constexpr size_t kOverhead = sizeof(StoredView) + 3 * 48;
+  return (k.global.capacity() + k.embedding.capacity()) * sizeof(float) +
+         k.keypoints.capacity() * sizeof(Keypoint) + k.descriptors.capacity() +
+         k.embedder_id.capacity() + kOverhead;
 }
 
 std::string Fixed(double v) {
@@ -139,7 +149,18 @@ class Recognizer::Impl {
   }
   const RecognizerConfig& config() const { return config_; }
 
+  Status LoadIndex(const std::string& path, uint64_t store_seq);
+  size_t FinishIndexLoad();
+  Status SaveIndex(const std::string& path, uint64_t store_seq) const;
+  size_t IndexMemoryBytes() const {
+    std::shared_lock lock(mu_);
+    return MemoryBytesLocked();
+  }
+  uint64_t views_refused() const { return views_refused_.load(); }
+
  private:
+  size_t MemoryBytesLocked() const;
+  Status CheckBudgetLocked(const KeyView& key);
   Status CheckKeyFormat(const KeyView& key) const;
   std::vector<ViewPtr> Shortlist(const KeyView& query) const;
   double Global(const KeyView& query, const KeyView& view) const;
@@ -152,15 +173,20 @@ class Recognizer::Impl {
   EvidenceConfig evidence_;
 
   mutable std::shared_mutex mu_;
-  // Guarded by mu_. Views are addressed by an internal handle, the label in
-  // the indexes, so callers' view ids need no particular range.
+  // Guarded by mu_. Views are addressed by a handle, the label in the
+  // indexes: the view id as uint64, so that a saved index (LoadIndex) names
+  // the same views after a restart.
   DescriptorIndex global_index_;
   std::unique_ptr<DescriptorIndex> embedding_index_;
   std::unique_ptr<VoteIndex> vote_index_;  // ORB keys only
   std::unordered_map<uint64_t, ViewPtr> views_;
   std::unordered_map<int64_t, uint64_t> handle_of_view_;
   std::unordered_map<int64_t, std::vector<uint64_t>> views_of_instance_;
-  uint64_t next_handle_ = 1;
+  size_t view_bytes_ = 0;  // keys of views_, see ViewBytes
+  // Between LoadIndex and FinishIndexLoad: AddView skips views the loaded
+  // indexes already hold.
+  bool loading_ = false;
+  std::atomic<uint64_t> views_refused_{0};
 };
 
 StatusOr<PreparedImage> Recognizer::Impl::Prepare(
@@ -205,10 +231,15 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
                       " belongs to another instance");
     }
     RemoveViewLocked(it->second);
+  } else {
+    IOM_RETURN_IF_ERROR(CheckBudgetLocked(view->key));
   }
-  const uint64_t handle = next_handle_++;
-  IOM_RETURN_IF_ERROR(global_index_.Add(handle, view->key.global));
-  if (embedding_index_ != nullptr) {
+  const uint64_t handle = static_cast<uint64_t>(view_id);
+  if (!(loading_ && global_index_.Holds(handle, view->key.global))) {
+    IOM_RETURN_IF_ERROR(global_index_.Add(handle, view->key.global));
+  }
+  if (embedding_index_ != nullptr &&
+      !(loading_ && embedding_index_->Holds(handle, view->key.embedding))) {
     Status s = embedding_index_->Add(handle, view->key.embedding);
     if (!s.ok()) {
       global_index_.Remove(handle);
@@ -219,6 +250,7 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
     vote_index_->Add(handle, view->key.descriptors.data(),
                      view->key.keypoints.size());
   }
+  view_bytes_ += ViewBytes(view->key);
   views_.emplace(handle, std::move(view));
   handle_of_view_[view_id] = handle;
   views_of_instance_[instance_id].push_back(handle);
@@ -229,6 +261,7 @@ void Recognizer::Impl::RemoveViewLocked(uint64_t handle) {
   auto it = views_.find(handle);
   if (it == views_.end()) return;
   const ViewPtr view = it->second;
+  view_bytes_ -= ViewBytes(view->key);
   views_.erase(it);
   handle_of_view_.erase(view->view_id);
   global_index_.Remove(handle);
@@ -404,6 +437,91 @@ void Recognizer::Impl::RemoveView(int64_t view_id) {
   if (it != handle_of_view_.end()) RemoveViewLocked(it->second);
 }
 
+size_t Recognizer::Impl::MemoryBytesLocked() const {
+  size_t bytes = view_bytes_ + global_index_.MemoryBytes();
+  if (embedding_index_ != nullptr) bytes += embedding_index_->MemoryBytes();
+  if (vote_index_ != nullptr) bytes += vote_index_->MemoryBytes();
+  return bytes;
+}
+
+// Refuses rather than evicts: which views a robot can do without is not the
+// recognizer's call (docs/recognition.md#scale).
+Status Recognizer::Impl::CheckBudgetLocked(const KeyView& key) {
+  if (config_.max_index_bytes == 0) return Status::Ok();
+  const size_t used = MemoryBytesLocked();
+  // The view's key plus its share of the indexes, as the average view.
+  const size_t per_view =
+      views_.empty() ? ViewBytes(key) : (used + views_.size() - 1) /
+                                            views_.size();
+  if (used + per_view <= config_.max_index_bytes) return Status::Ok();
+  views_refused_.fetch_add(1);
+  return Status(StatusCode::kStorageFull,
+                "recognition index memory budget reached: " +
+                    std::to_string(used >> 20) + " MiB of " +
+                    std::to_string(config_.max_index_bytes >> 20) +
+                    " MiB in " + std::to_string(views_.size()) +
+                    " key views; delete instances or raise "
+                    "--max-index-memory-mb");
+}
+
+Status Recognizer::Impl::LoadIndex(const std::string& path,
+                                   uint64_t store_seq) {
+  std::unique_lock lock(mu_);
+  if (!views_.empty()) {
+    return FailedPrecondition("recognizer: LoadIndex after AddView");
+  }
+  uint64_t tag = 0;
+  Status s = global_index_.Load(path + ".global", &tag);
+  if (s.ok() && tag > store_seq) {
+    s = FailedPrecondition(
+        "saved index is newer than the store (change seq " +
+        std::to_string(tag) + " > " + std::to_string(store_seq) +
+        "): a store restored from a backup");
+  }
+  if (s.ok() && embedding_index_ != nullptr) {
+    uint64_t embedding_tag = 0;
+    s = embedding_index_->Load(path + ".embedding", &embedding_tag);
+    if (s.ok() && embedding_tag != tag) {
+      s = Status(StatusCode::kDataLoss,
+                 "saved embedding index is from another save");
+    }
+  }
+  if (!s.ok()) {
+    // Back to empty indexes: AddView rebuilds them.
+    global_index_.Clear();
+    if (embedding_index_ != nullptr) embedding_index_->Clear();
+    return s;
+  }
+  loading_ = true;
+  return Status::Ok();
+}
+
+size_t Recognizer::Impl::FinishIndexLoad() {
+  std::unique_lock lock(mu_);
+  loading_ = false;
+  size_t dropped = 0;
+  for (uint64_t label : global_index_.Labels()) {
+    if (views_.count(label) == 0) dropped += global_index_.Remove(label);
+  }
+  if (embedding_index_ != nullptr) {
+    for (uint64_t label : embedding_index_->Labels()) {
+      if (views_.count(label) == 0) embedding_index_->Remove(label);
+    }
+  }
+  return dropped;
+}
+
+Status Recognizer::Impl::SaveIndex(const std::string& path,
+                                   uint64_t store_seq) const {
+  std::shared_lock lock(mu_);
+  if (loading_) return FailedPrecondition("recognizer: index still loading");
+  IOM_RETURN_IF_ERROR(global_index_.Save(path + ".global", store_seq));
+  if (embedding_index_ != nullptr) {
+    IOM_RETURN_IF_ERROR(embedding_index_->Save(path + ".embedding", store_seq));
+  }
+  return Status::Ok();
+}
+
 StatusOr<std::unique_ptr<Recognizer>> Recognizer::Create(
     const RecognizerConfig& config) {
   IOM_RETURN_IF_ERROR(CheckConfig(config));
@@ -445,6 +563,18 @@ StatusOr<KeyViewDecision> Recognizer::DecideKeyView(int64_t instance_id,
   return impl_->DecideKeyView(instance_id, key);
 }
 void Recognizer::RemoveView(int64_t view_id) { impl_->RemoveView(view_id); }
+Status Recognizer::LoadIndex(const std::string& path, uint64_t store_seq) {
+  return impl_->LoadIndex(path, store_seq);
+}
+size_t Recognizer::FinishIndexLoad() { return impl_->FinishIndexLoad(); }
+Status Recognizer::SaveIndex(const std::string& path,
+                             uint64_t store_seq) const {
+  return impl_->SaveIndex(path, store_seq);
+}
+size_t Recognizer::IndexMemoryBytes() const {
+  return impl_->IndexMemoryBytes();
+}
+uint64_t Recognizer::views_refused() const { return impl_->views_refused(); }
 size_t Recognizer::instance_count() const { return impl_->instance_count(); }
 size_t Recognizer::view_count() const { return impl_->view_count(); }
 const RecognizerConfig& Recognizer::config() const { return impl_->config(); }

@@ -145,6 +145,9 @@ struct RecognizerConfig {
   int key_view_jpeg_max_side = 640;
   int key_view_jpeg_quality = 85;
   uint64_t seed = 42;  // hnswlib level generator
+  // Memory budget of the recognition index in bytes (IndexMemoryBytes);
+  // 0: none. Past it AddView refuses new views (docs/recognition.md#scale).
+  size_t max_index_bytes = 0;
 };
 
 struct PrepareOptions {
@@ -228,7 +231,9 @@ class Recognizer {
   // Adds (or, same view_id, replaces) a key view of an instance.
   // kFailedPrecondition when the key was made with another key format
   // (local kind, descriptor size, embedder): recompute it with Prepare;
-  // kConflict when view_id already belongs to another instance.
+  // kConflict when view_id already belongs to another instance;
+  // kStorageFull when a new view would take the index past
+  // max_index_bytes (a replacement is always allowed).
   Status AddView(int64_t instance_id, int64_t view_id, const KeyView& key);
   // Forgets every view of the instance; no-op when unknown.
   void RemoveInstance(int64_t instance_id);
@@ -260,6 +265,28 @@ class Recognizer {
   size_t instance_count() const;
   size_t view_count() const;
   const RecognizerConfig& config() const;
+
+  // Fast start (docs/recognition.md#scale). The saved index is a cache of
+  // the store: SaveIndex writes the global (and embedding) ANN index to
+  // "<path>.global" ("<path>.embedding") tagged with the store's key-view
+  // change sequence. LoadIndex, before any AddView, loads it; AddView of a
+  // view the file already holds (same view id, same vector) then skips the
+  // graph insert, other views are inserted as usual, and FinishIndexLoad
+  // forgets the loaded views no AddView named (deleted after the save), so
+  // the store's changes since the save are all replayed and none is lost.
+  // LoadIndex errors: kNotFound (no save), kDataLoss (torn or corrupt),
+  // kFailedPrecondition (another format, a save newer than the store, or
+  // views already added); the index is then empty and AddView rebuilds it.
+  Status LoadIndex(const std::string& path, uint64_t store_seq);
+  // Returns the number of loaded views dropped.
+  size_t FinishIndexLoad();
+  // Takes the shared lock for the save (AddView waits meanwhile).
+  Status SaveIndex(const std::string& path, uint64_t store_seq) const;
+  // Bytes held by the stored views and the indexes (an estimate from the
+  // container sizes; the budget max_index_bytes is judged against it).
+  size_t IndexMemoryBytes() const;
+  // AddView calls refused by the budget since start.
+  uint64_t views_refused() const;
 
  private:
   class Impl;

@@ -37,6 +37,7 @@ void VoteIndex::Add(uint64_t label, const uint8_t* descriptors, size_t count) {
       const uint32_t h = Hash(t, d);
       tables_[t][h].push_back(label);
       keys.push_back(h);
+      ++entries_;
     }
   }
 }
@@ -54,10 +55,21 @@ void VoteIndex::Remove(uint64_t label) {
     if (pos != labels.end()) {
       *pos = labels.back();
       labels.pop_back();
+      --entries_;
     }
     if (labels.empty()) tables_[t].erase(bucket);
   }
   keys_of_.erase(it);
+}
+
+size_t VoteIndex::MemoryBytes() const {
+  // A map node with a std::vector value: key, vector header, next pointer,
+  // cached hash, and the bucket array's pointer.
+  constexpr size_t kNode = 4 * sizeof(void*) + sizeof(std::vector<int>);
+  size_t buckets = 0;
+  for (const auto& table : tables_) buckets += table.size();
+  return entries_ * (sizeof(uint64_t) + sizeof(uint32_t)) +
+         (buckets + keys_of_.size()) * kNode;
 }
 
 std::vector<uint64_t> VoteIndex::Search(const uint8_t* descriptors,

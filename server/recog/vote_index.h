@@ -65,6 +65,9 @@ class VoteIndex {
   std::vector<uint64_t> Search(const uint8_t* descriptors, size_t count,
                                size_t k, int min_votes = 3) const;
   size_t size() const { return keys_of_.size(); }
+  // Estimate of the heap held: 8 bytes per bucket entry plus 4 per key of
+  // keys_of_, and the map nodes (bucket vectors, one node per label).
+  size_t MemoryBytes() const;
 
  private:
   uint32_t Hash(int table, const uint8_t* descriptor) const;
@@ -73,6 +76,7 @@ class VoteIndex {
   std::vector<std::vector<int>> bit_positions_;  // per table
   std::vector<std::unordered_map<uint32_t, std::vector<uint64_t>>> tables_;
   std::unordered_map<uint64_t, std::vector<uint32_t>> keys_of_;  // per label
+  size_t entries_ = 0;  // bucket entries over all tables
 };
 
 }  // namespace iom::recog
