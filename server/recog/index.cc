@@ -15,6 +15,17 @@
 
 namespace iom::recog {
 
+// A copy of the vectors and the graph built from them off the lock.
+class DescriptorIndex::PendingGraph {
+ public:
+  IndexConfig config;
+  std::vector<uint64_t> labels;
+  Eigen::MatrixXf data;  // dim × labels.size()
+  std::unique_ptr<hnswlib::InnerProductSpace> space;
+  std::unique_ptr<hnswlib::HierarchicalNSW<float>> graph;
+  Status status;
+};
+
 class DescriptorIndex::Impl {
  public:
   explicit Impl(const IndexConfig& c) : config_(c), space_(c.dim) {}
@@ -44,7 +55,65 @@ class DescriptorIndex::Impl {
     }
     data_.col(it->second) =
         Eigen::Map<const Eigen::VectorXf>(v.data(), v.size());
-    if (labels_.size() >= config_.hnsw_min_size) return BuildGraph();
+    if (labels_.size() >= config_.hnsw_min_size && !deferred_) {
+      return BuildGraph();
+    }
+    return Status::Ok();
+  }
+
+  void DeferGraph() { deferred_ = true; }
+  bool graph_deferred() const { return deferred_; }
+
+  std::shared_ptr<PendingGraph> StartGraphBuild() const {
+    if (graph_ != nullptr || labels_.size() < config_.hnsw_min_size) {
+      return nullptr;
+    }
+    auto b = std::make_shared<PendingGraph>();
+    b->config = config_;
+    b->labels = labels_;
+    b->data = data_.leftCols(static_cast<Eigen::Index>(labels_.size()));
+    return b;
+  }
+
+  Status FinishGraphBuild(PendingGraph* b) {
+    deferred_ = false;
+    if (graph_ != nullptr) return Status::Ok();  // loaded meanwhile
+    if (b == nullptr || b->graph == nullptr) {
+      if (b != nullptr && !b->status.ok()) return b->status;
+      if (labels_.size() >= config_.hnsw_min_size) return BuildGraph();
+      return Status::Ok();
+    }
+    hnswlib::HierarchicalNSW<float>& g = *b->graph;
+    size_t marked = 0;
+    try {
+      for (uint64_t label : b->labels) {
+        if (slot_of_.count(label) == 0) {
+          g.markDelete(label);
+          ++marked;
+        }
+      }
+      for (size_t i = 0; i < labels_.size(); ++i) {
+        const float* v = data_.col(static_cast<Eigen::Index>(i)).data();
+        auto it = g.label_lookup_.find(labels_[i]);
+        if (it != g.label_lookup_.end() &&
+            std::equal(v, v + config_.dim,
+                       reinterpret_cast<const float*>(
+                           g.getDataByInternalId(it->second)))) {
+          continue;  // unchanged since the copy
+        }
+        if (g.cur_element_count >= g.max_elements_) {
+          g.resizeIndex(g.max_elements_ * 2);
+        }
+        g.addPoint(v, labels_[i]);
+      }
+    } catch (const std::exception& e) {
+      return Status(StatusCode::kResourceExhausted,
+                    std::string("index: graph catch-up failed: ") + e.what());
+    }
+    graph_space_ = std::move(b->space);
+    graph_ = std::move(b->graph);
+    data_.resize(0, 0);
+    deleted_ = marked;
     return Status::Ok();
   }
 
@@ -215,6 +284,9 @@ class DescriptorIndex::Impl {
 
   IndexConfig config_;
   hnswlib::InnerProductSpace space_;
+  // The space of a graph built by RunGraphBuild (it must outlive graph_).
+  std::unique_ptr<hnswlib::InnerProductSpace> graph_space_;
+  bool deferred_ = false;
   Eigen::MatrixXf data_;  // exact mode: dim × capacity, column i = labels_[i]
   std::vector<uint64_t> labels_;
   std::unordered_map<uint64_t, size_t> slot_of_;
@@ -321,6 +393,34 @@ std::vector<Neighbour> DescriptorIndex::Search(std::span<const float> query,
 bool DescriptorIndex::Holds(uint64_t label,
                             std::span<const float> vector) const {
   return impl_->Holds(label, vector);
+}
+void DescriptorIndex::DeferGraph() { impl_->DeferGraph(); }
+bool DescriptorIndex::graph_deferred() const { return impl_->graph_deferred(); }
+std::shared_ptr<DescriptorIndex::PendingGraph>
+DescriptorIndex::StartGraphBuild() const {
+  return impl_->StartGraphBuild();
+}
+void DescriptorIndex::RunGraphBuild(PendingGraph& b) {
+  try {
+    b.space = std::make_unique<hnswlib::InnerProductSpace>(b.config.dim);
+    auto g = std::make_unique<hnswlib::HierarchicalNSW<float>>(
+        b.space.get(), b.labels.size() * 2, b.config.hnsw_m,
+        b.config.hnsw_ef_construction, b.config.seed);
+    g->setEf(b.config.hnsw_ef_search);
+    for (size_t i = 0; i < b.labels.size(); ++i) {
+      g->addPoint(b.data.col(static_cast<Eigen::Index>(i)).data(),
+                  b.labels[i]);
+    }
+    b.graph = std::move(g);
+  } catch (const std::exception& e) {
+    b.status = Status(StatusCode::kResourceExhausted,
+                      std::string("index: building the graph failed: ") +
+                          e.what());
+  }
+  b.data.resize(0, 0);  // the copy is not needed any more
+}
+Status DescriptorIndex::FinishGraphBuild(PendingGraph* build) {
+  return impl_->FinishGraphBuild(build);
 }
 void DescriptorIndex::Clear() {
   impl_ = std::make_unique<Impl>(impl_->config());

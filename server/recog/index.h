@@ -86,6 +86,24 @@ class DescriptorIndex {
   // from the container sizes; iom-recog-bench --scale measures RSS).
   size_t MemoryBytes() const;
 
+  // Background graph build, for a fast start without a saved index: while
+  // deferred, Add never builds the graph (the exact scan answers, slower
+  // but exact). Then, with the owner's lock as marked:
+  //   auto b = index.StartGraphBuild();   // shared: copies the vectors
+  //   b->Run();                           // unlocked: the slow part
+  //   index.FinishGraphBuild(*b);         // exclusive: installs the graph
+  // FinishGraphBuild brings the graph up to date with the Adds and Removes
+  // made meanwhile (a comparison of every vector, ~O(n·dim)) and ends the
+  // deferral. StartGraphBuild returns nullptr when no graph is needed
+  // (below hnsw_min_size, or one exists); the deferral then ends too at
+  // FinishGraphBuild(nullptr).
+  class PendingGraph;
+  void DeferGraph();
+  bool graph_deferred() const;
+  std::shared_ptr<PendingGraph> StartGraphBuild() const;
+  static void RunGraphBuild(PendingGraph& build);
+  Status FinishGraphBuild(PendingGraph* build);
+
   // Writes the index beside `path` so that it loads again with Load:
   // `path` holds the labels (and, below the switch-over, the vectors) with
   // `tag` and a CRC-32; with a graph, hnswlib's saveIndex file

@@ -157,6 +157,16 @@ class Recognizer::Impl {
     return MemoryBytesLocked();
   }
   uint64_t views_refused() const { return views_refused_.load(); }
+  void DeferIndexGraph() {
+    std::unique_lock lock(mu_);
+    global_index_.DeferGraph();
+    if (embedding_index_ != nullptr) embedding_index_->DeferGraph();
+  }
+  Status BuildIndexGraph();
+  bool index_complete() const {
+    std::shared_lock lock(mu_);
+    return !loading_ && !global_index_.graph_deferred();
+  }
 
  private:
   size_t MemoryBytesLocked() const;
@@ -511,6 +521,24 @@ size_t Recognizer::Impl::FinishIndexLoad() {
   return dropped;
 }
 
+Status Recognizer::Impl::BuildIndexGraph() {
+  std::vector<DescriptorIndex*> indexes{&global_index_};
+  if (embedding_index_ != nullptr) indexes.push_back(embedding_index_.get());
+  Status result = Status::Ok();
+  for (DescriptorIndex* index : indexes) {
+    std::shared_ptr<DescriptorIndex::PendingGraph> build;
+    {
+      std::shared_lock lock(mu_);
+      build = index->StartGraphBuild();
+    }
+    if (build != nullptr) DescriptorIndex::RunGraphBuild(*build);
+    std::unique_lock lock(mu_);
+    Status s = index->FinishGraphBuild(build.get());
+    if (result.ok()) result = s;
+  }
+  return result;
+}
+
 Status Recognizer::Impl::SaveIndex(const std::string& path,
                                    uint64_t store_seq) const {
   std::shared_lock lock(mu_);
@@ -567,6 +595,9 @@ Status Recognizer::LoadIndex(const std::string& path, uint64_t store_seq) {
   return impl_->LoadIndex(path, store_seq);
 }
 size_t Recognizer::FinishIndexLoad() { return impl_->FinishIndexLoad(); }
+void Recognizer::DeferIndexGraph() { impl_->DeferIndexGraph(); }
+Status Recognizer::BuildIndexGraph() { return impl_->BuildIndexGraph(); }
+bool Recognizer::index_complete() const { return impl_->index_complete(); }
 Status Recognizer::SaveIndex(const std::string& path,
                              uint64_t store_seq) const {
   return impl_->SaveIndex(path, store_seq);

@@ -280,6 +280,14 @@ class Recognizer {
   Status LoadIndex(const std::string& path, uint64_t store_seq);
   // Returns the number of loaded views dropped.
   size_t FinishIndexLoad();
+  // Without a usable save: DeferIndexGraph before the views are added
+  // keeps the indexes on the exact scan (exact answers, slower past
+  // hnsw_min_views); BuildIndexGraph, on a background thread, then builds
+  // the hnswlib graphs off the lock while recognition goes on, and
+  // installs them. index_complete() is false in between.
+  void DeferIndexGraph();
+  Status BuildIndexGraph();
+  bool index_complete() const;
   // Takes the shared lock for the save (AddView waits meanwhile).
   Status SaveIndex(const std::string& path, uint64_t store_seq) const;
   // Bytes held by the stored views and the indexes (an estimate from the

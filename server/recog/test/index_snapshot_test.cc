@@ -206,5 +206,37 @@ TEST_F(IndexSnapshotTest, SaveInterruptedBeforeItsRenameLeavesThePrevious) {
   EXPECT_FALSE(fs::exists(Path() + ".9-1.hnsw.tmp"));
 }
 
+
+TEST_F(IndexSnapshotTest, BackgroundBuildCatchesUpWithChangesMadeMeanwhile) {
+  DescriptorIndex index(Config());
+  index.DeferGraph();
+  for (uint64_t i = 0; i < 400; ++i) ASSERT_TRUE(index.Add(i, data_[i]).ok());
+  EXPECT_FALSE(index.using_hnsw());  // deferred: the exact scan answers
+  EXPECT_TRUE(index.graph_deferred());
+  auto build = index.StartGraphBuild();
+  ASSERT_NE(build, nullptr);
+  // Meanwhile: 50 added, 40 removed, one replaced.
+  for (uint64_t i = 400; i < 450; ++i) ASSERT_TRUE(index.Add(i, data_[i]).ok());
+  for (uint64_t i = 0; i < 40; ++i) ASSERT_TRUE(index.Remove(i));
+  ASSERT_TRUE(index.Add(100, data_[499]).ok());
+  DescriptorIndex::RunGraphBuild(*build);
+  ASSERT_TRUE(index.FinishGraphBuild(build.get()).ok());
+  EXPECT_TRUE(index.using_hnsw());
+  EXPECT_FALSE(index.graph_deferred());
+  EXPECT_EQ(index.size(), 410u);
+  for (uint64_t i = 0; i < 450; ++i) {
+    const auto hit = index.Search(data_[i], 1);
+    ASSERT_EQ(hit.size(), 1u);
+    if (i < 40 || i == 100) {
+      EXPECT_NE(hit[0].label, i);
+    } else {
+      EXPECT_EQ(hit[0].label, i);
+    }
+  }
+  EXPECT_EQ(index.Search(data_[499], 1)[0].label, 100u);
+  // Nothing to build any more.
+  EXPECT_EQ(index.StartGraphBuild(), nullptr);
+}
+
 }  // namespace
 }  // namespace iom::recog
