@@ -97,6 +97,18 @@ void AddMemoryOptions(CLI::App& app, DaemonConfig& c) {
       ->envname("IOM_QR")
       ->check(CLI::IsMember({"never", "auto", "always"}))
       ->capture_default_str();
+  app.add_option("--max-index-memory-mb", c.max_index_memory_mb,
+                 "recognition: index memory budget in MiB; past it new key "
+                 "views are refused (0: none)")
+      ->envname("IOM_MAX_INDEX_MEMORY_MB")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--index-save-interval-s", c.index_save_interval_s,
+                 "recognition: save the index beside the store this often "
+                 "when it changed, and at clean shutdown (0: only then)")
+      ->envname("IOM_INDEX_SAVE_INTERVAL_S")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--add-key-views", c.add_key_views,
                  "add encounter frames as key views")
       ->envname("IOM_ADD_KEY_VIEWS")
@@ -299,6 +311,8 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "max-views-per-instance = " << c.max_views_per_instance << "\n"
       << "onnx-model = " << c.onnx_model << "\n"
       << "qr = " << c.qr << "\n"
+      << "max-index-memory-mb = " << c.max_index_memory_mb << "\n"
+      << "index-save-interval-s = " << c.index_save_interval_s << "\n"
       << "add-key-views = " << c.add_key_views << "\n"
       << "max-recall-frames = " << c.max_recall_frames << "\n"
       << "key-view-workers = " << c.key_view_workers << "\n"

@@ -43,6 +43,11 @@ struct DaemonConfig {
   int max_views_per_instance = 8;
   std::string onnx_model;
   std::string qr = "auto";  // QR codes in frames: never, auto, always
+  // Scale (docs/recognition.md#scale): memory budget of the recognition
+  // index (0: none) and how often the index is saved beside the store
+  // (also at clean shutdown; 0: only then).
+  int max_index_memory_mb = 0;
+  int index_save_interval_s = 300;
   // Memory.
   bool add_key_views = true;
   int max_recall_frames = 3;  // frames of one recall (image and images)

@@ -14,6 +14,7 @@
 #include "server/api/routes.h"
 #include "server/http/auth.h"
 #include "server/http/http_server.h"
+#include "server/index_keeper.h"
 #include "server/jobs/job_runner.h"
 #include "server/memory/memory_service.h"
 #include "server/metrics/metrics.h"
@@ -29,6 +30,7 @@ struct Daemon::Parts {
   metrics::Registry registry;
   std::unique_ptr<store::Store> store;
   std::unique_ptr<recog::Recognizer> recognizer;
+  std::unique_ptr<IndexKeeper> index;  // the saved recognition index
   memory::TaskCatalog catalog;
   std::unique_ptr<vlm::VlmClient> vlm;
   std::unique_ptr<memory::MemoryService> memory;
@@ -97,6 +99,28 @@ void LogOpenFileLimit(int max_connections) {
         "--max-connections",
         str(rl.rlim_cur), str(need), max_connections, str(kFdHeadroom));
   }
+}
+
+// The recognition index in /metrics (docs/operations.md#recognition-index).
+void AddIndexMetrics(metrics::Registry& registry, recog::Recognizer* r,
+                     IndexKeeper* index, size_t budget) {
+  registry.AddCallbackGauge(
+      "iom_recog_index_bytes",
+      "Bytes held by the recognition index and its key views (estimate)",
+      [r] { return static_cast<double>(r->IndexMemoryBytes()); });
+  registry.AddCallbackGauge(
+      "iom_recog_index_budget_bytes",
+      "--max-index-memory-mb in bytes (0: no budget)",
+      [budget] { return static_cast<double>(budget); });
+  registry.AddCallbackGauge(
+      "iom_recog_key_views_refused_total",
+      "Key views refused by the index memory budget since start",
+      [r] { return static_cast<double>(r->views_refused()); });
+  registry.AddCallbackGauge(
+      "iom_recog_index_complete",
+      "1 when the recognition index is loaded or rebuilt, 0 while building",
+      [index] { return index->complete() ? 1.0 : 0.0; });
+  // iomd's RSS is iom_process_resident_memory_bytes (server/http).
 }
 
 }  // namespace
@@ -178,6 +202,7 @@ Status Daemon::OpenRecognition(const DaemonConfig& config) {
   rc.max_views_per_instance = config.max_views_per_instance;
   rc.onnx_model_path = config.onnx_model;
   rc.qr_mode = recog::ParseQrMode(config.qr).value_or(recog::QrMode::kAuto);
+  rc.max_index_bytes = static_cast<size_t>(config.max_index_memory_mb) << 20;
   IOM_ASSIGN_OR_RETURN(parts_->recognizer, recog::Recognizer::Create(rc));
   return Status::Ok();
 }
@@ -229,7 +254,12 @@ Status Daemon::OpenMemory(const DaemonConfig& config) {
   parts_->memory = std::make_unique<memory::MemoryService>(
       parts_->store.get(), parts_->recognizer.get(), &parts_->catalog,
       &SystemClock::Get(), mc, parts_->vlm.get());
+  parts_->index = std::make_unique<IndexKeeper>(
+      parts_->store.get(), parts_->recognizer.get(),
+      config.data_dir + "/recog-index", config.index_save_interval_s);
+  parts_->index->BeforeLoad();
   IOM_RETURN_IF_ERROR(parts_->memory->Load());
+  parts_->index->AfterLoad();
   spdlog::info("iomd: tasks={}", parts_->catalog.size());
   return StartJobs(config);
 }
@@ -287,7 +317,11 @@ Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
   ctx.registry = &parts_->registry;
   ctx.clock = &SystemClock::Get();
   ctx.backup_dir = config.data_dir + "/backups";
-  ctx.ready = [this] { return ready_.load(); };
+  IndexKeeper* index = parts_->index.get();
+  ctx.ready = [this, index] { return ready_.load() && index->complete(); };
+  ctx.not_ready_reason = [this, index] {
+    return ready_.load() ? index->not_ready_reason() : std::string();
+  };
   ctx.version = {{"iomd", IOM_VERSION},
                  {"api", "v1"},
                  {"schema_version", parts_->store->schema_version()},
@@ -303,6 +337,8 @@ Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
       [recognizer] {
         return static_cast<double>(recognizer->instance_count());
       });
+  AddIndexMetrics(parts_->registry, recognizer, index,
+                  static_cast<size_t>(config.max_index_memory_mb) << 20);
   IOM_ASSIGN_OR_RETURN(int bound, parts_->http->Start());
   spdlog::info("iomd: listening host={} port={}", host, bound);
   return Status::Ok();
@@ -317,6 +353,7 @@ void Daemon::Shutdown() {
   }
   if (parts_->jobs) parts_->jobs->Stop();
   if (parts_->key_view_jobs) parts_->key_view_jobs->Stop();
+  if (parts_->index) parts_->index->Stop();  // saves the index
   if (parts_->store) {
     Status checkpoint = parts_->store->Checkpoint();
     spdlog::info("iomd: stopped checkpoint={}", checkpoint.ToString());

@@ -247,12 +247,16 @@ void ProbeRoutes(http::HttpServer& server, const ApiContext& ctx) {
                  return HttpResponse::Json(200, {{"status", "ok"}});
                });
   auto ready = ctx.ready;
+  auto reason = ctx.not_ready_reason;
   server.Route("GET", "/readyz", {.public_probe = true, .heavy = false},
-               [ready](const HttpRequest& req) {
+               [ready, reason](const HttpRequest& req) {
                  if (ready && ready()) {
                    return HttpResponse::Json(200, {{"status", "ready"}});
                  }
-                 return Fail(Unavailable("not ready"), req);
+                 const std::string why = reason ? reason() : "";
+                 return Fail(Unavailable(why.empty() ? "not ready"
+                                                     : "not ready: " + why),
+                             req);
                });
   const json version = ctx.version;
   server.Route("GET", "/v1/version", {.heavy = false},

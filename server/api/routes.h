@@ -24,6 +24,9 @@ struct ApiContext {
   std::string backup_dir;  // where POST /v1/admin/backup writes
   // /readyz: db open, migrations applied, index loaded, not shutting down.
   std::function<bool()> ready;
+  // Why /readyz says not ready ("" or unset: no detail), e.g. the
+  // recognition index still rebuilding.
+  std::function<std::string()> not_ready_reason;
   nlohmann::json version;  // GET /v1/version
   size_t max_image_body_bytes = 64 << 20;
   RequestLimits request_limits;  // recall and encounter bodies

@@ -92,6 +92,10 @@ FrameRef EncounterFlow::FrameRefAt(size_t i) const {
 
 Status EncounterFlow::PrepareFirstFrame() {
   if (req_.first_frame.empty()) return Status::Ok();
+  // Past --max-index-memory-mb: refused (507) before anything is stored.
+  if (s_.config_.add_key_views) {
+    IOM_RETURN_IF_ERROR(s_.recognizer_->CheckIndexBudget());
+  }
   IOM_ASSIGN_OR_RETURN(first_, PrepareFrame(*s_.recognizer_, FirstFrameRef(),
                                             req_.qr, /*key_view_jpeg=*/false));
   return Status::Ok();

@@ -157,6 +157,10 @@ class Recognizer::Impl {
     return MemoryBytesLocked();
   }
   uint64_t views_refused() const { return views_refused_.load(); }
+  Status CheckIndexBudget() const {
+    std::shared_lock lock(mu_);
+    return CheckBudgetLocked(nullptr);
+  }
   void DeferIndexGraph() {
     std::unique_lock lock(mu_);
     global_index_.DeferGraph();
@@ -170,7 +174,7 @@ class Recognizer::Impl {
 
  private:
   size_t MemoryBytesLocked() const;
-  Status CheckBudgetLocked(const KeyView& key);
+  Status CheckBudgetLocked(const KeyView* key) const;
   Status CheckKeyFormat(const KeyView& key) const;
   std::vector<ViewPtr> Shortlist(const KeyView& query) const;
   double Global(const KeyView& query, const KeyView& view) const;
@@ -196,7 +200,7 @@ class Recognizer::Impl {
   // Between LoadIndex and FinishIndexLoad: AddView skips views the loaded
   // indexes already hold.
   bool loading_ = false;
-  std::atomic<uint64_t> views_refused_{0};
+  mutable std::atomic<uint64_t> views_refused_{0};
 };
 
 StatusOr<PreparedImage> Recognizer::Impl::Prepare(
@@ -242,7 +246,7 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
     }
     RemoveViewLocked(it->second);
   } else {
-    IOM_RETURN_IF_ERROR(CheckBudgetLocked(view->key));
+    IOM_RETURN_IF_ERROR(CheckBudgetLocked(&view->key));
   }
   const uint64_t handle = static_cast<uint64_t>(view_id);
   if (!(loading_ && global_index_.Holds(handle, view->key.global))) {
@@ -456,13 +460,13 @@ size_t Recognizer::Impl::MemoryBytesLocked() const {
 
 // Refuses rather than evicts: which views a robot can do without is not the
 // recognizer's call (docs/recognition.md#scale).
-Status Recognizer::Impl::CheckBudgetLocked(const KeyView& key) {
+Status Recognizer::Impl::CheckBudgetLocked(const KeyView* key) const {
   if (config_.max_index_bytes == 0) return Status::Ok();
   const size_t used = MemoryBytesLocked();
   // The view's key plus its share of the indexes, as the average view.
   const size_t per_view =
-      views_.empty() ? ViewBytes(key) : (used + views_.size() - 1) /
-                                            views_.size();
+      views_.empty() ? (key != nullptr ? ViewBytes(*key) : 0)
+                     : (used + views_.size() - 1) / views_.size();
   if (used + per_view <= config_.max_index_bytes) return Status::Ok();
   views_refused_.fetch_add(1);
   return Status(StatusCode::kStorageFull,
@@ -606,6 +610,9 @@ size_t Recognizer::IndexMemoryBytes() const {
   return impl_->IndexMemoryBytes();
 }
 uint64_t Recognizer::views_refused() const { return impl_->views_refused(); }
+Status Recognizer::CheckIndexBudget() const {
+  return impl_->CheckIndexBudget();
+}
 size_t Recognizer::instance_count() const { return impl_->instance_count(); }
 size_t Recognizer::view_count() const { return impl_->view_count(); }
 const RecognizerConfig& Recognizer::config() const { return impl_->config(); }

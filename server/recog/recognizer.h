@@ -293,7 +293,11 @@ class Recognizer {
   // Bytes held by the stored views and the indexes (an estimate from the
   // container sizes; the budget max_index_bytes is judged against it).
   size_t IndexMemoryBytes() const;
-  // AddView calls refused by the budget since start.
+  // kStorageFull when one more view would take the index past
+  // max_index_bytes (counted in views_refused): callers refuse a request
+  // that would add a key view before they store anything.
+  Status CheckIndexBudget() const;
+  // AddView and CheckIndexBudget refusals since start.
   uint64_t views_refused() const;
 
  private:
