@@ -8,6 +8,7 @@ add_executable(iom-recog-bench
   latency.cc
   main.cc
   metrics.cc
+  scale.cc
   sim.cc
 )
 target_link_libraries(iom-recog-bench PRIVATE iom_recog iom_sim_render

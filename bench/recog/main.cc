@@ -15,6 +15,7 @@
 
 #include "bench/recog/accuracy.h"
 #include "bench/recog/latency.h"
+#include "bench/recog/scale.h"
 #include "bench/recog/sim.h"
 
 namespace iom::recog::bench {
@@ -236,6 +237,13 @@ int main(int argc, char** argv) {
   size_t index_size = 0;
   app.add_option("--index-size", index_size,
                  "vectors for the index-search row (default 10^6, quick 10^5)");
+  bool scale = false;
+  std::vector<size_t> scale_sizes;
+  app.add_flag("--scale", scale,
+               "only the scale benchmark (docs/recognition.md#scale)");
+  app.add_option("--scale-sizes", scale_sizes,
+                 "views per scale run (default 10000 100000 1000000)")
+      ->delimiter(',');
   CLI11_PARSE(app, argc, argv);
   cv::setNumThreads(threads);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they finish
@@ -278,6 +286,13 @@ int main(int argc, char** argv) {
                          {"objects", coil.objects.size()}};
   std::printf("# iom-recog-bench: %zu objects, local features %s%s\n",
               coil.objects.size(), local.c_str(), quick ? ", quick" : "");
+  if (scale) {
+    ScaleOptions sc;
+    sc.config = config;
+    if (!scale_sizes.empty()) sc.sizes = scale_sizes;
+    PrintScale(RunScale(coil, sc), &json);
+    no_accuracy = no_latency = true;
+  }
   if (!no_accuracy) {
     AccuracyOptions ao;
     ao.config = config;

@@ -1,0 +1,238 @@
+#include "bench/recog/scale.h"
+
+#include <malloc.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "bench/recog/metrics.h"
+#include <nlohmann/json.hpp>
+
+namespace iom::recog::bench {
+namespace {
+
+using WallClock = std::chrono::steady_clock;
+
+double Seconds(WallClock::time_point a, WallClock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+double RssMb() {
+  long pages = 0, resident = 0;
+  FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return 0;
+  if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+  std::fclose(f);
+  return static_cast<double>(resident) * ::sysconf(_SC_PAGESIZE) / (1 << 20);
+}
+
+double AvailableMb() {
+  FILE* f = std::fopen("/proc/meminfo", "r");
+  if (f == nullptr) return 0;
+  char key[64];
+  long kb = 0;
+  double out = 0;
+  while (std::fscanf(f, "%63s %ld kB", key, &kb) == 2) {
+    if (std::string(key) == "MemAvailable:") out = kb / 1024.0;
+  }
+  std::fclose(f);
+  return out;
+}
+
+// A sparse non-negative unit vector, like a histogram of a few dominant
+// colours (as the latency benchmark's), so similarities spread as on real
+// keys.
+std::vector<float> SyntheticGlobal(int dim, std::mt19937_64& rng) {
+  std::vector<float> v(dim, 0.0f);
+  std::uniform_int_distribution<int> bin(0, dim - 1);
+  std::exponential_distribution<float> mass(1.0f);
+  for (int i = 0; i < 8; ++i) v[bin(rng)] += mass(rng);
+  double n = 0;
+  for (float& x : v) {
+    x = std::sqrt(x);
+    n += double{x} * x;
+  }
+  for (float& x : v) x = static_cast<float>(x / std::sqrt(n));
+  return v;
+}
+
+// The stored blobs: real keys of cluttered COIL frames, as the store holds
+// them (EncodeKeyView); view i is blob i % pool with global vector i.
+struct Views {
+  std::vector<std::string> blobs;
+  std::vector<KeyView> queries;  // 10 degrees away, real keys
+};
+
+Views MakeViews(const Recognizer& rec, const Coil& coil) {
+  Views v;
+  int i = 0;
+  for (const auto& [obj, by_angle] : coil.objects) {
+    for (const auto& [deg, img] : by_angle) {
+      if (deg % 30 != 0) continue;
+      auto p = rec.Prepare(MakeFrame(img, Variant::kClutter, 91 + i++,
+                                     cv::Size(640, 480)));
+      if (p.ok()) v.blobs.push_back(EncodeKeyView(p->key));
+      auto q = by_angle.find((deg + 10) % 360);
+      if (q == by_angle.end()) continue;
+      auto k = rec.Prepare(MakeFrame(q->second, Variant::kClutter, 7 + i,
+                                     cv::Size(640, 480)));
+      if (k.ok()) v.queries.push_back(std::move(k->key));
+    }
+  }
+  return v;
+}
+
+// What iomd's start does per stored view: decode the blob, AddView. The
+// global vector is regenerated from the view's seed, as if stored.
+double AddAll(Recognizer& rec, const Views& v, size_t n, uint64_t seed,
+              double* last_tenth_per_s) {
+  std::mt19937_64 rng(seed);
+  const auto t0 = WallClock::now();
+  auto tenth = t0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i == n - n / 10) tenth = WallClock::now();
+    StatusOr<KeyView> key = DecodeKeyView(v.blobs[i % v.blobs.size()]);
+    if (!key.ok()) continue;
+    key->global = SyntheticGlobal(static_cast<int>(key->global.size()), rng);
+    const int64_t id = static_cast<int64_t>(i) + 1;
+    (void)rec.AddView(id / 4 + 1, id, *key);
+  }
+  const auto t1 = WallClock::now();
+  if (last_tenth_per_s != nullptr) {
+    *last_tenth_per_s = (n / 10) / std::max(1e-9, Seconds(tenth, t1));
+  }
+  return Seconds(t0, t1);
+}
+
+void Recall(const Recognizer& rec, const Views& v, int samples,
+            ScaleRow* row) {
+  std::vector<double> ms;
+  for (int i = 0; i < samples; ++i) {
+    const KeyView& q = v.queries[i % v.queries.size()];
+    const auto a = WallClock::now();
+    (void)rec.Recognize(q);
+    ms.push_back(Seconds(a, WallClock::now()) * 1000);
+  }
+  row->recall_p50_ms = Percentile(ms, 50);
+  row->recall_p99_ms = Percentile(ms, 99);
+}
+
+ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
+  ScaleRow row;
+  row.views = n;
+  const std::string path = o.dir + "/recog-index";
+  malloc_trim(0);
+  const double rss0 = RssMb();
+  {
+    // Start without a saved index: every view into the exact scan, then
+    // the graph (iomd builds it in the background, not ready meanwhile).
+    auto rec = std::move(Recognizer::Create(o.config)).value();
+    rec->DeferIndexGraph();
+    const auto t0 = WallClock::now();
+    AddAll(*rec, v, n, o.config.seed, &row.ingest_per_s);
+    (void)rec->BuildIndexGraph();
+    row.rebuild_s = Seconds(t0, WallClock::now());
+    row.rss_mb = RssMb() - rss0;
+    row.index_mb = rec->IndexMemoryBytes() / double(1 << 20);
+    const auto s0 = WallClock::now();
+    Status saved = rec->SaveIndex(path, n);
+    row.save_s = Seconds(s0, WallClock::now());
+    if (!saved.ok()) row.note = saved.ToString();
+    std::fprintf(stderr, "  scale %zu: rebuilt in %.1f s, saved in %.1f s\n",
+                 n, row.rebuild_s, row.save_s);
+  }
+  malloc_trim(0);
+  {
+    // Start with the saved index (as iomd: load, add the stored views,
+    // replay).
+    auto rec = std::move(Recognizer::Create(o.config)).value();
+    const auto t0 = WallClock::now();
+    Status loaded = rec->LoadIndex(path, n);
+    AddAll(*rec, v, n, o.config.seed, nullptr);
+    (void)rec->FinishIndexLoad();
+    row.ready_saved_s = Seconds(t0, WallClock::now());
+    if (!loaded.ok()) row.note = loaded.ToString();
+    Recall(*rec, v, o.recall_samples, &row);
+  }
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(o.dir, ec)) {
+    std::filesystem::remove(e.path(), ec);
+  }
+  return row;
+}
+
+}  // namespace
+
+std::vector<ScaleRow> RunScale(const Coil& coil, const ScaleOptions& o_in) {
+  ScaleOptions o = o_in;
+  if (o.dir.empty()) {
+    o.dir = (std::filesystem::temp_directory_path() /
+             ("iom-scale-" + std::to_string(::getpid())))
+                .string();
+  }
+  std::filesystem::create_directories(o.dir);
+  auto proto = std::move(Recognizer::Create(o.config)).value();
+  const Views v = MakeViews(*proto, coil);
+  size_t blob_bytes = 0;
+  for (const std::string& b : v.blobs) blob_bytes += b.size();
+  double per_view_mb =
+      (blob_bytes / double(v.blobs.size())) * 1.6 / (1 << 20);
+  std::vector<ScaleRow> rows;
+  for (size_t n : o.sizes) {
+    // Two recognizers never coexist, but the save needs headroom: skip a
+    // size whose estimate (blob size x 1.6, measured at 10^4) does not fit.
+    if (n * per_view_mb > AvailableMb() * 0.8) {
+      ScaleRow skipped;
+      skipped.views = n;
+      skipped.skipped = true;
+      skipped.note = "needs ~" + std::to_string(int(n * per_view_mb)) +
+                     " MB, " + std::to_string(int(AvailableMb())) +
+                     " MB available";
+      rows.push_back(skipped);
+      continue;
+    }
+    rows.push_back(RunSize(v, n, o));
+    if (rows.back().rss_mb > 0) {
+      per_view_mb = std::max(per_view_mb, rows.back().rss_mb / n);
+    }
+  }
+  std::filesystem::remove_all(o.dir);
+  return rows;
+}
+
+void PrintScale(const std::vector<ScaleRow>& rows, nlohmann::json* json) {
+  std::printf(
+      "\n## Scale (one thread; docs/recognition.md#scale)\n\n| views | RSS "
+      "MB | index MB (estimate) | ingest views/s (last 10%%) | start, no "
+      "saved index s | save s | start, saved index s | recall p50 ms | "
+      "recall p99 ms | note |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const ScaleRow& r : rows) {
+    if (r.skipped) {
+      std::printf("| %zu | - | - | - | - | - | - | - | - | not run: %s |\n",
+                  r.views, r.note.c_str());
+    } else {
+      std::printf(
+          "| %zu | %.0f | %.0f | %.0f | %.1f | %.2f | %.2f | %.1f | %.1f | "
+          "%s |\n",
+          r.views, r.rss_mb, r.index_mb, r.ingest_per_s, r.rebuild_s,
+          r.save_s, r.ready_saved_s, r.recall_p50_ms, r.recall_p99_ms,
+          r.note.c_str());
+    }
+    (*json)["scale"].push_back({{"views", r.views},
+                                {"skipped", r.skipped},
+                                {"rss_mb", r.rss_mb},
+                                {"index_mb", r.index_mb},
+                                {"ingest_per_s", r.ingest_per_s},
+                                {"start_rebuild_s", r.rebuild_s},
+                                {"save_s", r.save_s},
+                                {"start_saved_s", r.ready_saved_s},
+                                {"recall_p50_ms", r.recall_p50_ms},
+                                {"recall_p99_ms", r.recall_p99_ms},
+                                {"note", r.note}});
+  }
+}
+
+}  // namespace iom::recog::bench
