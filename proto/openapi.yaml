@@ -162,6 +162,8 @@ paths:
           $ref: "#/components/responses/Unprocessable"
         "503":
           $ref: "#/components/responses/Unavailable"
+        "507":
+          $ref: "#/components/responses/InsufficientStorage"
   /v1/encounters/{id}:
     get:
       tags: [memory]
@@ -700,7 +702,10 @@ paths:
     get:
       tags: [service]
       operationId: ready
-      summary: Readiness (store open, migrations applied, serving); never needs a token
+      summary: Readiness (store open, migrations applied, recognition index complete, serving); never needs a token
+      description: >-
+        503 while the recognition index is rebuilt in the background (no
+        usable saved index); error.message then says why.
       security: []
       responses:
         "200":
