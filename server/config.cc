@@ -296,8 +296,8 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "max-connections = " << c.max_connections << "\n"
       << "max-connections-per-address = " << c.max_connections_per_address
       << "\n"
-      << "max-pending-heads-per-address = "
-      << c.max_pending_heads_per_address << "\n"
+      << "max-pending-heads-per-address = " << c.max_pending_heads_per_address
+      << "\n"
       << "trusted-proxies = " << c.trusted_proxies << "\n"
       << "max-inflight = " << c.max_inflight << "\n"
       << "max-queued = " << c.max_queued << "\n"

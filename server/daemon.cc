@@ -108,10 +108,9 @@ void AddIndexMetrics(metrics::Registry& registry, recog::Recognizer* r,
       "iom_recog_index_bytes",
       "Bytes held by the recognition index and its key views (estimate)",
       [r] { return static_cast<double>(r->IndexMemoryBytes()); });
-  registry.AddCallbackGauge(
-      "iom_recog_index_budget_bytes",
-      "--max-index-memory-mb in bytes (0: no budget)",
-      [budget] { return static_cast<double>(budget); });
+  registry.AddCallbackGauge("iom_recog_index_budget_bytes",
+                            "--max-index-memory-mb in bytes (0: no budget)",
+                            [budget] { return static_cast<double>(budget); });
   registry.AddCallbackGauge(
       "iom_recog_key_views_refused_total",
       "Key views refused by the index memory budget since start",

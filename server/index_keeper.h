@@ -67,8 +67,8 @@ class IndexKeeper {
   uint64_t saved_seq_ = 0;  // Run's thread only, after start
   mutable std::mutex mu_;
   std::condition_variable wake_;
-  bool stopping_ = false;   // guarded by mu_
-  std::string reason_;      // guarded by mu_
+  bool stopping_ = false;  // guarded by mu_
+  std::string reason_;     // guarded by mu_
   std::thread thread_;
 };
 

@@ -6,10 +6,10 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "bench/recog/metrics.h"
-#include <nlohmann/json.hpp>
 
 namespace iom::recog::bench {
 namespace {
@@ -72,13 +72,13 @@ Views MakeViews(const Recognizer& rec, const Coil& coil) {
   for (const auto& [obj, by_angle] : coil.objects) {
     for (const auto& [deg, img] : by_angle) {
       if (deg % 30 != 0) continue;
-      auto p = rec.Prepare(MakeFrame(img, Variant::kClutter, 91 + i++,
-                                     cv::Size(640, 480)));
+      auto p = rec.Prepare(
+          MakeFrame(img, Variant::kClutter, 91 + i++, cv::Size(640, 480)));
       if (p.ok()) v.blobs.push_back(EncodeKeyView(p->key));
       auto q = by_angle.find((deg + 10) % 360);
       if (q == by_angle.end()) continue;
-      auto k = rec.Prepare(MakeFrame(q->second, Variant::kClutter, 7 + i,
-                                     cv::Size(640, 480)));
+      auto k = rec.Prepare(
+          MakeFrame(q->second, Variant::kClutter, 7 + i, cv::Size(640, 480)));
       if (k.ok()) v.queries.push_back(std::move(k->key));
     }
   }
@@ -107,8 +107,7 @@ double AddAll(Recognizer& rec, const Views& v, size_t n, uint64_t seed,
   return Seconds(t0, t1);
 }
 
-void Recall(const Recognizer& rec, const Views& v, int samples,
-            ScaleRow* row) {
+void Recall(const Recognizer& rec, const Views& v, int samples, ScaleRow* row) {
   std::vector<double> ms;
   for (int i = 0; i < samples; ++i) {
     const KeyView& q = v.queries[i % v.queries.size()];
@@ -141,8 +140,8 @@ ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
     Status saved = rec->SaveIndex(path, n);
     row.save_s = Seconds(s0, WallClock::now());
     if (!saved.ok()) row.note = saved.ToString();
-    std::fprintf(stderr, "  scale %zu: rebuilt in %.1f s, saved in %.1f s\n",
-                 n, row.rebuild_s, row.save_s);
+    std::fprintf(stderr, "  scale %zu: rebuilt in %.1f s, saved in %.1f s\n", n,
+                 row.rebuild_s, row.save_s);
   }
   malloc_trim(0);
   {
@@ -178,8 +177,7 @@ std::vector<ScaleRow> RunScale(const Coil& coil, const ScaleOptions& o_in) {
   const Views v = MakeViews(*proto, coil);
   size_t blob_bytes = 0;
   for (const std::string& b : v.blobs) blob_bytes += b.size();
-  double per_view_mb =
-      (blob_bytes / double(v.blobs.size())) * 1.6 / (1 << 20);
+  double per_view_mb = (blob_bytes / double(v.blobs.size())) * 1.6 / (1 << 20);
   std::vector<ScaleRow> rows;
   for (size_t n : o.sizes) {
     // Two recognizers never coexist, but the save needs headroom: skip a
@@ -217,9 +215,8 @@ void PrintScale(const std::vector<ScaleRow>& rows, nlohmann::json* json) {
       std::printf(
           "| %zu | %.0f | %.0f | %.0f | %.1f | %.2f | %.2f | %.1f | %.1f | "
           "%s |\n",
-          r.views, r.rss_mb, r.index_mb, r.ingest_per_s, r.rebuild_s,
-          r.save_s, r.ready_saved_s, r.recall_p50_ms, r.recall_p99_ms,
-          r.note.c_str());
+          r.views, r.rss_mb, r.index_mb, r.ingest_per_s, r.rebuild_s, r.save_s,
+          r.ready_saved_s, r.recall_p50_ms, r.recall_p99_ms, r.note.c_str());
     }
     (*json)["scale"].push_back({{"views", r.views},
                                 {"skipped", r.skipped},

@@ -25,14 +25,14 @@ struct ScaleOptions {
 
 struct ScaleRow {
   size_t views = 0;
-  double rss_mb = 0;           // process RSS growth holding the views
-  double index_mb = 0;         // Recognizer::IndexMemoryBytes
-  double ingest_per_s = 0;     // AddView of the last 10% of the views
-  double rebuild_s = 0;        // start without a saved index: adds + graph
-  double save_s = 0;           // SaveIndex
-  double ready_saved_s = 0;    // start with the saved index
+  double rss_mb = 0;         // process RSS growth holding the views
+  double index_mb = 0;       // Recognizer::IndexMemoryBytes
+  double ingest_per_s = 0;   // AddView of the last 10% of the views
+  double rebuild_s = 0;      // start without a saved index: adds + graph
+  double save_s = 0;         // SaveIndex
+  double ready_saved_s = 0;  // start with the saved index
   double recall_p50_ms = 0, recall_p99_ms = 0;
-  bool skipped = false;        // would not fit in memory
+  bool skipped = false;  // would not fit in memory
   std::string note;
 };
 

@@ -248,16 +248,16 @@ void ProbeRoutes(http::HttpServer& server, const ApiContext& ctx) {
                });
   auto ready = ctx.ready;
   auto reason = ctx.not_ready_reason;
-  server.Route("GET", "/readyz", {.public_probe = true, .heavy = false},
-               [ready, reason](const HttpRequest& req) {
-                 if (ready && ready()) {
-                   return HttpResponse::Json(200, {{"status", "ready"}});
-                 }
-                 const std::string why = reason ? reason() : "";
-                 return Fail(Unavailable(why.empty() ? "not ready"
-                                                     : "not ready: " + why),
-                             req);
-               });
+  server.Route(
+      "GET", "/readyz", {.public_probe = true, .heavy = false},
+      [ready, reason](const HttpRequest& req) {
+        if (ready && ready()) {
+          return HttpResponse::Json(200, {{"status", "ready"}});
+        }
+        const std::string why = reason ? reason() : "";
+        return Fail(
+            Unavailable(why.empty() ? "not ready" : "not ready: " + why), req);
+      });
   const json version = ctx.version;
   server.Route("GET", "/v1/version", {.heavy = false},
                [version](const HttpRequest&) {

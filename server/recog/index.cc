@@ -310,8 +310,8 @@ Status DescriptorIndex::Impl::Save(const std::string& path,
   } else {
     const auto now = std::chrono::steady_clock::now().time_since_epoch();
     meta.graph_file = std::filesystem::path(path).filename().string() + "." +
-                      std::to_string(tag) + "-" +
-                      std::to_string(now.count()) + ".hnsw";
+                      std::to_string(tag) + "-" + std::to_string(now.count()) +
+                      ".hnsw";
     const std::string dir = std::filesystem::path(path).parent_path();
     const std::string graph_path =
         (dir.empty() ? "" : dir + "/") + meta.graph_file;
@@ -408,14 +408,13 @@ void DescriptorIndex::RunGraphBuild(PendingGraph& b) {
         b.config.hnsw_ef_construction, b.config.seed);
     g->setEf(b.config.hnsw_ef_search);
     for (size_t i = 0; i < b.labels.size(); ++i) {
-      g->addPoint(b.data.col(static_cast<Eigen::Index>(i)).data(),
-                  b.labels[i]);
+      g->addPoint(b.data.col(static_cast<Eigen::Index>(i)).data(), b.labels[i]);
     }
     b.graph = std::move(g);
   } catch (const std::exception& e) {
-    b.status = Status(StatusCode::kResourceExhausted,
-                      std::string("index: building the graph failed: ") +
-                          e.what());
+    b.status =
+        Status(StatusCode::kResourceExhausted,
+               std::string("index: building the graph failed: ") + e.what());
   }
   b.data.resize(0, 0);  // the copy is not needed any more
 }

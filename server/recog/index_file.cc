@@ -51,10 +51,10 @@ Status WriteAtomic(const std::string& path, std::string_view bytes) {
     const ssize_t n = ::write(fd, bytes.data(), bytes.size());
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
-      Status s = errno == ENOSPC ? Status(StatusCode::kStorageFull,
-                                          "index file: disk full writing " +
-                                              tmp)
-                                 : Errno("write", tmp);
+      Status s = errno == ENOSPC
+                     ? Status(StatusCode::kStorageFull,
+                              "index file: disk full writing " + tmp)
+                     : Errno("write", tmp);
       ::close(fd);
       ::unlink(tmp.c_str());
       return s;

@@ -464,18 +464,18 @@ Status Recognizer::Impl::CheckBudgetLocked(const KeyView* key) const {
   if (config_.max_index_bytes == 0) return Status::Ok();
   const size_t used = MemoryBytesLocked();
   // The view's key plus its share of the indexes, as the average view.
-  const size_t per_view =
-      views_.empty() ? (key != nullptr ? ViewBytes(*key) : 0)
-                     : (used + views_.size() - 1) / views_.size();
+  const size_t per_view = views_.empty()
+                              ? (key != nullptr ? ViewBytes(*key) : 0)
+                              : (used + views_.size() - 1) / views_.size();
   if (used + per_view <= config_.max_index_bytes) return Status::Ok();
   views_refused_.fetch_add(1);
-  return Status(StatusCode::kStorageFull,
-                "recognition index memory budget reached: " +
-                    std::to_string(used >> 20) + " MiB of " +
-                    std::to_string(config_.max_index_bytes >> 20) +
-                    " MiB in " + std::to_string(views_.size()) +
-                    " key views; delete instances or raise "
-                    "--max-index-memory-mb");
+  return Status(
+      StatusCode::kStorageFull,
+      "recognition index memory budget reached: " + std::to_string(used >> 20) +
+          " MiB of " + std::to_string(config_.max_index_bytes >> 20) +
+          " MiB in " + std::to_string(views_.size()) +
+          " key views; delete instances or raise "
+          "--max-index-memory-mb");
 }
 
 Status Recognizer::Impl::LoadIndex(const std::string& path,
@@ -487,10 +487,10 @@ Status Recognizer::Impl::LoadIndex(const std::string& path,
   uint64_t tag = 0;
   Status s = global_index_.Load(path + ".global", &tag);
   if (s.ok() && tag > store_seq) {
-    s = FailedPrecondition(
-        "saved index is newer than the store (change seq " +
-        std::to_string(tag) + " > " + std::to_string(store_seq) +
-        "): a store restored from a backup");
+    s = FailedPrecondition("saved index is newer than the store (change seq " +
+                           std::to_string(tag) + " > " +
+                           std::to_string(store_seq) +
+                           "): a store restored from a backup");
   }
   if (s.ok() && embedding_index_ != nullptr) {
     uint64_t embedding_tag = 0;

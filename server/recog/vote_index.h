@@ -43,7 +43,7 @@ inline constexpr size_t kVoteMaxBucketVotes = 256;
 struct VoteIndexConfig {
   int descriptor_bytes = 32;  // ORB
   int tables = kVoteTables;
-  int bits = kVoteBits;  // per table: 2^bits buckets
+  int bits = kVoteBits;                // per table: 2^bits buckets
   int max_per_view = kVoteMaxPerView;  // strongest descriptors per view
   // A bucket shared by more views than this says nothing about any one of
   // them (a stop word) and is skipped by Search; in a store of 10^5 views

@@ -206,7 +206,6 @@ TEST_F(IndexSnapshotTest, SaveInterruptedBeforeItsRenameLeavesThePrevious) {
   EXPECT_FALSE(fs::exists(Path() + ".9-1.hnsw.tmp"));
 }
 
-
 TEST_F(IndexSnapshotTest, BackgroundBuildCatchesUpWithChangesMadeMeanwhile) {
   DescriptorIndex index(Config());
   index.DeferGraph();

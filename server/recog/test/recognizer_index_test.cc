@@ -28,10 +28,10 @@ using Views = std::map<int64_t, View>;  // by view id, like the store
 class RecognizerIndexTest : public ::testing::Test {
  protected:
   static constexpr const char* kImages[] = {
-      "obj1__0",  "obj1__180", "obj1__90",  "obj5__0",   "obj5__180",
-      "obj5__90", "obj7__0",   "obj7__180", "obj7__90",  "obj14__0",
-      "obj14__90", "obj14__180", "obj19__0", "obj2__0",  "obj4__0",
-      "obj10__0"};
+      "obj1__0",   "obj1__180", "obj1__90",  "obj5__0",
+      "obj5__180", "obj5__90",  "obj7__0",   "obj7__180",
+      "obj7__90",  "obj14__0",  "obj14__90", "obj14__180",
+      "obj19__0",  "obj2__0",   "obj4__0",   "obj10__0"};
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
            ("iom-recog-index-" + std::to_string(::getpid()) + "-" +

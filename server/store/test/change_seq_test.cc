@@ -25,9 +25,9 @@ TEST(KeyViewChangeSeqTest, GrowsWithEveryChangeAndPersists) {
   FakeClock clock;
   int64_t last = 0;
   {
-    ASSERT_OK_AND_ASSIGN(std::unique_ptr<Store> store,
-                         Store::Open({.path = dir.File("iom.db"),
-                                      .clock = &clock}));
+    ASSERT_OK_AND_ASSIGN(
+        std::unique_ptr<Store> store,
+        Store::Open({.path = dir.File("iom.db"), .clock = &clock}));
     last = Seq(*store);
     EXPECT_EQ(last, 0);
     int64_t instance = 0, view = 0;
@@ -58,9 +58,9 @@ TEST(KeyViewChangeSeqTest, GrowsWithEveryChangeAndPersists) {
         [](WriteTxn& txn) { return txn.UpsertTask("t", R"({"v":1})"); }));
     EXPECT_EQ(Seq(*store), last);
   }
-  ASSERT_OK_AND_ASSIGN(std::unique_ptr<Store> reopened,
-                       Store::Open({.path = dir.File("iom.db"),
-                                    .clock = &clock}));
+  ASSERT_OK_AND_ASSIGN(
+      std::unique_ptr<Store> reopened,
+      Store::Open({.path = dir.File("iom.db"), .clock = &clock}));
   EXPECT_EQ(Seq(*reopened), last);
 }
 
