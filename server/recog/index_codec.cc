@@ -23,6 +23,7 @@ void Put(std::string* out, const T& v) {
 template <typename T>
 void PutArray(std::string* out, const std::vector<T>& v) {
   Put<uint64_t>(out, v.size());
+  if (v.empty()) return;
   out->append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
 
@@ -45,6 +46,7 @@ class Reader {
     const uint64_t n = Get<uint64_t>();
     if (!ok_ || n > remaining() / sizeof(T)) return ok_ = false;
     v->resize(n);
+    if (n == 0) return true;  // memcpy wants non-null pointers
     std::memcpy(v->data(), in_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
     return true;
