@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -131,9 +132,13 @@ ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
     auto rec = std::move(Recognizer::Create(o.config)).value();
     rec->DeferIndexGraph();
     const auto t0 = WallClock::now();
+    const std::clock_t c0 = std::clock();
     AddAll(*rec, v, n, o.config.seed, &row.ingest_per_s);
+    const auto t1 = WallClock::now();
     (void)rec->BuildIndexGraph();
+    row.graph_build_s = Seconds(t1, WallClock::now());
     row.rebuild_s = Seconds(t0, WallClock::now());
+    row.rebuild_cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
     row.rss_mb = RssMb() - rss0;
     row.index_mb = rec->IndexMemoryBytes() / double(1 << 20);
     const auto s0 = WallClock::now();
@@ -149,10 +154,13 @@ ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
     // replay).
     auto rec = std::move(Recognizer::Create(o.config)).value();
     const auto t0 = WallClock::now();
+    const std::clock_t c0 = std::clock();
     Status loaded = rec->LoadIndex(path, n);
+    row.load_file_s = Seconds(t0, WallClock::now());
     AddAll(*rec, v, n, o.config.seed, nullptr);
     (void)rec->FinishIndexLoad();
     row.ready_saved_s = Seconds(t0, WallClock::now());
+    row.ready_saved_cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
     if (!loaded.ok()) row.note = loaded.ToString();
     Recall(*rec, v, o.recall_samples, &row);
   }
@@ -203,20 +211,24 @@ std::vector<ScaleRow> RunScale(const Coil& coil, const ScaleOptions& o_in) {
 
 void PrintScale(const std::vector<ScaleRow>& rows, nlohmann::json* json) {
   std::printf(
-      "\n## Scale (one thread; docs/recognition.md#scale)\n\n| views | RSS "
-      "MB | index MB (estimate) | ingest views/s (last 10%%) | start, no "
-      "saved index s | save s | start, saved index s | recall p50 ms | "
-      "recall p99 ms | note |\n|---|---|---|---|---|---|---|---|---|---|\n");
+      "\n## Scale (one thread; wall s, process CPU s in brackets; "
+      "docs/recognition.md#scale)\n\n| views | RSS MB | index MB "
+      "(estimate) | ingest views/s (last 10%%) | start, no saved index | "
+      "of which graph build | save s | start, saved index | of which file "
+      "load | recall p50 ms | recall p99 ms | note "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const ScaleRow& r : rows) {
     if (r.skipped) {
-      std::printf("| %zu | - | - | - | - | - | - | - | - | not run: %s |\n",
-                  r.views, r.note.c_str());
+      std::printf("| %zu |%s not run: %s |\n", r.views,
+                  " - | - | - | - | - | - | - | - | - | - |", r.note.c_str());
     } else {
       std::printf(
-          "| %zu | %.0f | %.0f | %.0f | %.1f | %.2f | %.2f | %.1f | %.1f | "
-          "%s |\n",
-          r.views, r.rss_mb, r.index_mb, r.ingest_per_s, r.rebuild_s, r.save_s,
-          r.ready_saved_s, r.recall_p50_ms, r.recall_p99_ms, r.note.c_str());
+          "| %zu | %.0f | %.0f | %.0f | %.1f (%.1f) | %.1f | %.2f | %.1f "
+          "(%.1f) | %.2f | %.1f | %.1f | %s |\n",
+          r.views, r.rss_mb, r.index_mb, r.ingest_per_s, r.rebuild_s,
+          r.rebuild_cpu_s, r.graph_build_s, r.save_s, r.ready_saved_s,
+          r.ready_saved_cpu_s, r.load_file_s, r.recall_p50_ms, r.recall_p99_ms,
+          r.note.c_str());
     }
     (*json)["scale"].push_back({{"views", r.views},
                                 {"skipped", r.skipped},
@@ -224,8 +236,12 @@ void PrintScale(const std::vector<ScaleRow>& rows, nlohmann::json* json) {
                                 {"index_mb", r.index_mb},
                                 {"ingest_per_s", r.ingest_per_s},
                                 {"start_rebuild_s", r.rebuild_s},
+                                {"start_rebuild_cpu_s", r.rebuild_cpu_s},
+                                {"graph_build_s", r.graph_build_s},
                                 {"save_s", r.save_s},
                                 {"start_saved_s", r.ready_saved_s},
+                                {"start_saved_cpu_s", r.ready_saved_cpu_s},
+                                {"load_file_s", r.load_file_s},
                                 {"recall_p50_ms", r.recall_p50_ms},
                                 {"recall_p99_ms", r.recall_p99_ms},
                                 {"note", r.note}});

@@ -29,8 +29,12 @@ struct ScaleRow {
   double index_mb = 0;       // Recognizer::IndexMemoryBytes
   double ingest_per_s = 0;   // AddView of the last 10% of the views
   double rebuild_s = 0;      // start without a saved index: adds + graph
+  double rebuild_cpu_s = 0;  // the same, CPU time of the process
+  double graph_build_s = 0;  // of which the background graph build
   double save_s = 0;         // SaveIndex
   double ready_saved_s = 0;  // start with the saved index
+  double ready_saved_cpu_s = 0;
+  double load_file_s = 0;  // of which LoadIndex (reading the files)
   double recall_p50_ms = 0, recall_p99_ms = 0;
   bool skipped = false;  // would not fit in memory
   std::string note;
