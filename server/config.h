@@ -50,6 +50,11 @@ struct DaemonConfig {
   int max_views_per_instance = 0;  // component
   std::string onnx_model;
   std::string qr;  // component; QR codes in frames: never, auto, always
+  // Scale (docs/recognition.md#scale): memory budget of the recognition
+  // index (0: none) and how often the index is saved beside the store
+  // (also at clean shutdown; 0: only then).
+  int max_index_memory_mb = 0;
+  int index_save_interval_s = 300;
   // Memory.
   bool add_key_views = false;       // component
   int max_recall_frames = 0;        // component; frames of one recall
