@@ -11,6 +11,16 @@ if(IOM_BUILD_TESTS)
                         iom_test_paths)
 endif()
 
+# /metrics keeps its names and label sets (server/metrics/test): a real
+# iomd's scrape against the golden list taken before prometheus-cpp.
+if(IOM_BUILD_TESTS AND TARGET iomd)
+  iom_test(metrics_names_test
+    SOURCES ${CMAKE_SOURCE_DIR}/server/metrics/test/metrics_names_test.cc
+    LIBS iom_test_support PkgConfig::HTTPLIB
+    LABELS integration)
+  add_dependencies(metrics_names_test iomd)
+endif()
+
 foreach(dir integration fault hostile contract fuzz deploy mcp python ui)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
