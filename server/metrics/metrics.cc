@@ -1,5 +1,13 @@
 #include "server/metrics/metrics.h"
 
+#include <prometheus/counter.h>
+#include <prometheus/family.h>
+#include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
+#include <prometheus/metric_family.h>
+#include <prometheus/registry.h>
+#include <prometheus/text_serializer.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -35,6 +43,16 @@ void CheckNames(const std::string& name,
   }
 }
 
+// prometheus-cpp's labels are a map by name; ours are values by position.
+prometheus::Labels ToLabels(const std::vector<std::string>& names,
+                            const LabelValues& values) {
+  prometheus::Labels labels;
+  for (size_t i = 0; i < names.size(); ++i) labels[names[i]] = values[i];
+  return labels;
+}
+
+// prometheus-cpp 1.0.1's TextSerializer writes HELP as given (the format
+// wants '\\' and '\n' escaped there), so the registry hands it escaped.
 std::string EscapeHelp(std::string_view help) {
   std::string out;
   for (char c : help) {
@@ -49,81 +67,98 @@ std::string EscapeHelp(std::string_view help) {
   return out;
 }
 
-std::string_view TypeName(FamilyBase::Type type) {
+// Labels in the family's declared order (prometheus-cpp sorts them by
+// name), as the series were always written: `{route,method,status}`.
+void OrderLabels(const std::vector<std::string>& names,
+                 prometheus::MetricFamily* family) {
+  for (prometheus::ClientMetric& metric : family->metric) {
+    std::vector<prometheus::ClientMetric::Label> ordered;
+    for (const std::string& name : names) {
+      for (const auto& label : metric.label) {
+        if (label.name == name) ordered.push_back(label);
+      }
+    }
+    if (ordered.size() == metric.label.size()) metric.label = ordered;
+  }
+}
+
+// A scrape in a stable order: families by name, series by label values
+// (prometheus-cpp keeps series in a hash map).
+void SortForRendering(std::vector<prometheus::MetricFamily>* families) {
+  auto values = [](const prometheus::ClientMetric& m) {
+    std::vector<std::string> v;
+    for (const auto& label : m.label) v.push_back(label.value);
+    return v;
+  };
+  for (auto& family : *families) {
+    std::stable_sort(family.metric.begin(), family.metric.end(),
+                     [&](const prometheus::ClientMetric& a,
+                         const prometheus::ClientMetric& b) {
+                       return values(a) < values(b);
+                     });
+  }
+  std::sort(families->begin(), families->end(),
+            [](const prometheus::MetricFamily& a,
+               const prometheus::MetricFamily& b) { return a.name < b.name; });
+}
+
+prometheus::MetricType PrometheusType(FamilyBase::Type type) {
   switch (type) {
     case FamilyBase::Type::kCounter:
-      return "counter";
+      return prometheus::MetricType::Counter;
     case FamilyBase::Type::kGauge:
-      return "gauge";
+      return prometheus::MetricType::Gauge;
     case FamilyBase::Type::kHistogram:
-      return "histogram";
+      return prometheus::MetricType::Histogram;
   }
-  return "untyped";
+  return prometheus::MetricType::Untyped;
 }
-
-void AtomicAdd(std::atomic<double>& target, double delta) {
-  target.fetch_add(delta, std::memory_order_relaxed);
-}
-
-// A gauge family whose series come from a callback at scrape time.
-class CallbackFamily final : public FamilyBase {
- public:
-  CallbackFamily(std::string name, std::string help,
-                 std::vector<std::string> label_names,
-                 std::function<std::vector<LabeledValue>()> fn)
-      : FamilyBase(std::move(name), std::move(help), Type::kGauge,
-                   std::move(label_names)),
-        fn_(std::move(fn)) {}
-
- protected:
-  void RenderSeries(std::string* out) const override {
-    for (const auto& sample : fn_()) {
-      // A callback returning the wrong arity is skipped, not rendered
-      // broken: one bad series must not spoil the whole scrape.
-      if (sample.labels.size() != label_names().size()) continue;
-      AppendSample(out, name(), label_names(), sample.labels, "", "",
-                   sample.value);
-    }
-  }
-
- private:
-  std::function<std::vector<LabeledValue>()> fn_;
-};
 
 }  // namespace
 
+Counter::Counter()
+    : own_(std::make_unique<prometheus::Counter>()), series_(own_.get()) {}
+Counter::Counter(prometheus::Counter* series) : series_(series) {}
+Counter::~Counter() = default;
+
 void Counter::Inc(double delta) {
   if (!(delta >= 0)) return;  // also rejects NaN
-  AtomicAdd(value_, delta);
+  series_->Increment(delta);
 }
 
-void Gauge::Inc(double delta) { AtomicAdd(value_, delta); }
+double Counter::Value() const { return series_->Value(); }
+
+Gauge::Gauge()
+    : own_(std::make_unique<prometheus::Gauge>()), series_(own_.get()) {}
+Gauge::Gauge(prometheus::Gauge* series) : series_(series) {}
+Gauge::~Gauge() = default;
+
+void Gauge::Set(double value) { series_->Set(value); }
+void Gauge::Inc(double delta) { series_->Increment(delta); }
+double Gauge::Value() const { return series_->Value(); }
 
 Histogram::Histogram(std::shared_ptr<const std::vector<double>> bounds)
     : bounds_(std::move(bounds)),
-      buckets_(new std::atomic<uint64_t>[bounds_->size() + 1]) {
-  for (size_t i = 0; i <= bounds_->size(); ++i) buckets_[i] = 0;
-}
+      own_(std::make_unique<prometheus::Histogram>(*bounds_)),
+      series_(own_.get()) {}
+Histogram::Histogram(std::shared_ptr<const std::vector<double>> bounds,
+                     prometheus::Histogram* series)
+    : bounds_(std::move(bounds)), series_(series) {}
+Histogram::~Histogram() = default;
 
 void Histogram::Observe(double value) {
   if (std::isnan(value)) return;
-  // Buckets are "less than or equal": the first bound >= value.
-  const auto& b = *bounds_;
-  size_t i = std::lower_bound(b.begin(), b.end(), value) - b.begin();
-  buckets_[i].fetch_add(1, std::memory_order_relaxed);
-  AtomicAdd(sum_, value);
+  series_->Observe(value);
 }
 
 Histogram::Snapshot Histogram::Snap() const {
+  const prometheus::ClientMetric::Histogram h = series_->Collect().histogram;
   Snapshot snap;
-  snap.cumulative.resize(bounds_->size() + 1);
-  uint64_t running = 0;
-  for (size_t i = 0; i <= bounds_->size(); ++i) {
-    running += buckets_[i].load(std::memory_order_relaxed);
-    snap.cumulative[i] = running;
+  for (const auto& bucket : h.bucket) {
+    snap.cumulative.push_back(bucket.cumulative_count);
   }
-  snap.count = running;
-  snap.sum = sum_.load(std::memory_order_relaxed);
+  snap.count = h.sample_count;
+  snap.sum = h.sample_sum;
   return snap;
 }
 
@@ -134,14 +169,6 @@ FamilyBase::FamilyBase(std::string name, std::string help, Type type,
       type_(type),
       label_names_(std::move(label_names)) {}
 
-void FamilyBase::Render(std::string* out) const {
-  *out += "# HELP " + name_ + " " + EscapeHelp(help_) + "\n";
-  *out += "# TYPE " + name_ + " ";
-  *out += TypeName(type_);
-  *out += "\n";
-  RenderSeries(out);
-}
-
 void FamilyBase::CheckArity(const LabelValues& values) const {
   if (values.size() != label_names_.size()) {
     throw std::invalid_argument(
@@ -150,87 +177,70 @@ void FamilyBase::CheckArity(const LabelValues& values) const {
   }
 }
 
-template <>
-void Family<Counter>::RenderSeries(std::string* out) const {
-  std::shared_lock lock(mu_);
-  for (const auto& [labels, counter] : series_) {
-    AppendSample(out, name(), label_names(), labels, "", "", counter->Value());
-  }
-}
-
-template <>
-void Family<Gauge>::RenderSeries(std::string* out) const {
-  std::shared_lock lock(mu_);
-  for (const auto& [labels, gauge] : series_) {
-    AppendSample(out, name(), label_names(), labels, "", "", gauge->Value());
-  }
-}
-
-template <>
-void Family<Histogram>::RenderSeries(std::string* out) const {
-  std::shared_lock lock(mu_);
-  for (const auto& [labels, histogram] : series_) {
-    const Histogram::Snapshot snap = histogram->Snap();
-    const auto& bounds = histogram->bounds();
-    const std::string bucket = name() + "_bucket";
-    for (size_t i = 0; i < bounds.size(); ++i) {
-      AppendSample(out, bucket, label_names(), labels, "le",
-                   FormatValue(bounds[i]), double(snap.cumulative[i]));
-    }
-    AppendSample(out, bucket, label_names(), labels, "le", "+Inf",
-                 double(snap.count));
-    AppendSample(out, name() + "_sum", label_names(), labels, "", "", snap.sum);
-    AppendSample(out, name() + "_count", label_names(), labels, "", "",
-                 double(snap.count));
-  }
-}
+Registry::Registry() : registry_(std::make_shared<prometheus::Registry>()) {}
+Registry::~Registry() = default;
 
 FamilyBase& Registry::GetOrAdd(
     const std::string& name, FamilyBase::Type type,
     const std::vector<std::string>& label_names,
-    const std::function<bool(const FamilyBase&)>& same,
-    const std::function<std::shared_ptr<FamilyBase>()>& make, bool callback) {
+    const std::function<bool()>& same,
+    const std::function<std::shared_ptr<FamilyBase>()>& make) {
   CheckNames(name, label_names);
   std::lock_guard lock(mu_);
+  if (callbacks_.count(name)) {
+    throw std::invalid_argument("metrics: " + name +
+                                " is already a callback gauge");
+  }
   auto it = families_.find(name);
   if (it != families_.end()) {
     const FamilyBase& existing = *it->second;
-    if (callback || is_callback_.at(name) || existing.type() != type ||
-        existing.label_names() != label_names || !same(existing)) {
+    if (existing.type() != type || existing.label_names() != label_names ||
+        !same()) {
       throw std::invalid_argument("metrics: " + name +
                                   " registered twice with different shapes");
     }
     return *it->second;
   }
-  auto family = make();
-  is_callback_[name] = callback;
-  return *families_.emplace(name, std::move(family)).first->second;
+  return *families_.emplace(name, make()).first->second;
 }
 
 Family<Counter>& Registry::AddCounter(const std::string& name,
                                       const std::string& help,
                                       std::vector<std::string> label_names) {
   auto make = [&]() -> std::shared_ptr<FamilyBase> {
+    auto& family = prometheus::BuildCounter()
+                       .Name(name)
+                       .Help(EscapeHelp(help))
+                       .Register(*registry_);
     return std::make_shared<Family<Counter>>(
-        name, help, FamilyBase::Type::kCounter, label_names,
-        [] { return std::make_unique<Counter>(); });
+        name, EscapeHelp(help), FamilyBase::Type::kCounter, label_names,
+        [&family, label_names](const LabelValues& values) {
+          return std::make_unique<Counter>(
+              &family.Add(ToLabels(label_names, values)));
+        });
   };
   return static_cast<Family<Counter>&>(GetOrAdd(
-      name, FamilyBase::Type::kCounter, label_names,
-      [](const FamilyBase&) { return true; }, make, false));
+      name, FamilyBase::Type::kCounter, label_names, [] { return true; },
+      make));
 }
 
 Family<Gauge>& Registry::AddGauge(const std::string& name,
                                   const std::string& help,
                                   std::vector<std::string> label_names) {
   auto make = [&]() -> std::shared_ptr<FamilyBase> {
+    auto& family = prometheus::BuildGauge()
+                       .Name(name)
+                       .Help(EscapeHelp(help))
+                       .Register(*registry_);
     return std::make_shared<Family<Gauge>>(
-        name, help, FamilyBase::Type::kGauge, label_names,
-        [] { return std::make_unique<Gauge>(); });
+        name, EscapeHelp(help), FamilyBase::Type::kGauge, label_names,
+        [&family, label_names](const LabelValues& values) {
+          return std::make_unique<Gauge>(
+              &family.Add(ToLabels(label_names, values)));
+        });
   };
   return static_cast<Family<Gauge>&>(GetOrAdd(
-      name, FamilyBase::Type::kGauge, label_names,
-      [](const FamilyBase&) { return true; }, make, false));
+      name, FamilyBase::Type::kGauge, label_names, [] { return true; }, make));
 }
 
 Family<Histogram>& Registry::AddHistogram(const std::string& name,
@@ -244,23 +254,24 @@ Family<Histogram>& Registry::AddHistogram(const std::string& name,
     }
   }
   auto shared = std::make_shared<const std::vector<double>>(std::move(bounds));
+  // Runs under mu_, like `same`: the bounds are recorded with the family.
   auto make = [&]() -> std::shared_ptr<FamilyBase> {
-    return std::make_shared<Family<Histogram>>(
-        name, help, FamilyBase::Type::kHistogram, label_names,
-        [shared] { return std::make_unique<Histogram>(shared); });
-  };
-  // Same buckets, else two components would silently disagree. Runs under
-  // mu_, like make().
-  auto same = [&](const FamilyBase&) {
-    return histogram_bounds_[name] == *shared;
-  };
-  auto make_and_record = [&]() {
     histogram_bounds_[name] = *shared;
-    return make();
+    auto& family = prometheus::BuildHistogram()
+                       .Name(name)
+                       .Help(EscapeHelp(help))
+                       .Register(*registry_);
+    return std::make_shared<Family<Histogram>>(
+        name, EscapeHelp(help), FamilyBase::Type::kHistogram, label_names,
+        [&family, label_names, shared](const LabelValues& values) {
+          return std::make_unique<Histogram>(
+              shared, &family.Add(ToLabels(label_names, values), *shared));
+        });
   };
-  return static_cast<Family<Histogram>&>(
-      GetOrAdd(name, FamilyBase::Type::kHistogram, label_names, same,
-               make_and_record, false));
+  // Same buckets, else two components would silently disagree.
+  auto same = [&] { return histogram_bounds_[name] == *shared; };
+  return static_cast<Family<Histogram>&>(GetOrAdd(
+      name, FamilyBase::Type::kHistogram, label_names, same, make));
 }
 
 void Registry::AddCallbackGauge(const std::string& name,
@@ -276,34 +287,62 @@ void Registry::AddCallbackGaugeFamily(
     const std::string& name, const std::string& help,
     std::vector<std::string> label_names,
     std::function<std::vector<LabeledValue>()> fn) {
-  auto make = [&]() -> std::shared_ptr<FamilyBase> {
-    return std::make_shared<CallbackFamily>(name, help, label_names,
-                                            std::move(fn));
-  };
-  GetOrAdd(
-      name, FamilyBase::Type::kGauge, label_names,
-      [](const FamilyBase&) { return false; }, make, true);
+  CheckNames(name, label_names);
+  std::lock_guard lock(mu_);
+  if (families_.count(name) || callbacks_.count(name)) {
+    throw std::invalid_argument("metrics: " + name +
+                                " registered twice with different shapes");
+  }
+  callbacks_[name] = Callback{
+      EscapeHelp(help), std::move(label_names),
+      std::make_shared<std::function<std::vector<LabeledValue>()>>(
+          std::move(fn))};
 }
 
 bool Registry::RemoveCallback(const std::string& name) {
   std::lock_guard lock(mu_);
-  auto it = is_callback_.find(name);
-  if (it == is_callback_.end() || !it->second) return false;
-  is_callback_.erase(it);
-  families_.erase(name);
-  return true;
+  return callbacks_.erase(name) > 0;
 }
 
 std::string Registry::Render() const {
-  std::vector<std::shared_ptr<FamilyBase>> families;
+  std::map<std::string, Callback> callbacks;
+  std::map<std::string, std::shared_ptr<FamilyBase>> ours;
   {
     std::lock_guard lock(mu_);
-    families.reserve(families_.size());
-    for (const auto& [name, family] : families_) families.push_back(family);
+    callbacks = callbacks_;
+    ours = families_;
   }
-  std::string out;
-  for (const auto& family : families) family->Render(&out);
-  return out;
+  std::vector<prometheus::MetricFamily> families = registry_->Collect();
+  for (auto& family : families) {
+    auto it = ours.find(family.name);
+    if (it == ours.end()) continue;
+    OrderLabels(it->second->label_names(), &family);
+    ours.erase(it);
+  }
+  // prometheus-cpp leaves out a family with no series yet; its HELP and
+  // TYPE lines were always there (a labelled family before first use).
+  for (const auto& [name, family] : ours) {
+    families.push_back({name, family->help(), PrometheusType(family->type()),
+                        {}});
+  }
+  for (const auto& [name, callback] : callbacks) {
+    prometheus::MetricFamily family{name, callback.help,
+                                    prometheus::MetricType::Gauge, {}};
+    for (const LabeledValue& sample : (*callback.fn)()) {
+      // A callback returning the wrong arity is skipped, not rendered
+      // broken: one bad series must not spoil the whole scrape.
+      if (sample.labels.size() != callback.label_names.size()) continue;
+      prometheus::ClientMetric metric;
+      for (size_t i = 0; i < sample.labels.size(); ++i) {
+        metric.label.push_back({callback.label_names[i], sample.labels[i]});
+      }
+      metric.gauge.value = sample.value;
+      family.metric.push_back(std::move(metric));
+    }
+    families.push_back(std::move(family));
+  }
+  SortForRendering(&families);
+  return prometheus::TextSerializer().Serialize(families);
 }
 
 std::vector<double> Registry::DefaultLatencyBuckets() {

@@ -1,4 +1,6 @@
-// Metrics: a small Prometheus registry (Debian ships no prometheus-cpp).
+// Metrics: the daemon's Prometheus registry, a thin typed layer over
+// prometheus-cpp (Debian's prometheus-cpp-dev: its core registry and
+// TextSerializer; its web server is not used, /metrics is a route of ours).
 //
 // A Registry holds metric families by name. A family has a fixed list of
 // label names; each distinct list of label values is one series, created on
@@ -13,6 +15,11 @@
 //                             [&] { return store.SizeBytes(); });
 //   std::string text = registry.Render();  // exposition format 0.0.4
 //
+// What this layer adds to prometheus-cpp: label values by position with a
+// fixed arity, a counter that ignores negative deltas, gauges computed at
+// scrape time (prometheus-cpp has none), strict re-registration, and a
+// rendering sorted by family and series so scrapes diff cleanly.
+//
 // Label values must come from a bounded set (route patterns, status codes):
 // every distinct value list is a series that lives as long as the registry.
 //
@@ -24,16 +31,17 @@
 // Ownership: the Registry owns every family and series; pointers and
 // references it returns stay valid until it is destroyed. Callbacks are
 // owned by the registry and must stay callable until RemoveCallback() or the
-// registry's destruction.
+// registry's destruction. A Counter, Gauge or Histogram constructed on its
+// own (tests, a component without a registry) owns its value.
 //
-// Thread-safety: everything is safe to call concurrently. Updates to a series
-// are lock-free atomics; WithLabels() takes a shared lock on its family (an
-// exclusive one only to create a series). Render() calls callbacks without
-// holding the registry lock, so a callback may itself use the registry.
+// Thread-safety: everything is safe to call concurrently. Counter and gauge
+// updates are atomics of prometheus-cpp; WithLabels() takes a shared lock on
+// its family (an exclusive one only to create a series). Render() calls
+// callbacks without holding the registry lock, so a callback may itself use
+// the registry.
 #ifndef IOM_SERVER_METRICS_METRICS_H_
 #define IOM_SERVER_METRICS_METRICS_H_
 
-#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -46,6 +54,13 @@
 #include <utility>
 #include <vector>
 
+namespace prometheus {
+class Counter;
+class Gauge;
+class Histogram;
+class Registry;
+}  // namespace prometheus
+
 namespace iom::metrics {
 
 // Label values, in the order of the family's label names.
@@ -54,24 +69,38 @@ using LabelValues = std::vector<std::string>;
 // A monotonically increasing value (requests served, bytes written).
 class Counter {
  public:
+  Counter();  // a counter of its own, in no registry
+  explicit Counter(prometheus::Counter* series);  // a registry's series
+  ~Counter();
+  Counter(const Counter&) = delete;
+  Counter& operator=(const Counter&) = delete;
+
   // Negative and NaN deltas are ignored: a counter never goes down.
   void Inc(double delta = 1.0);
-  double Value() const { return value_.load(std::memory_order_relaxed); }
+  double Value() const;
 
  private:
-  std::atomic<double> value_{0.0};
+  std::unique_ptr<prometheus::Counter> own_;
+  prometheus::Counter* series_;
 };
 
 // A value that goes up and down (requests in flight, queue depth).
 class Gauge {
  public:
-  void Set(double value) { value_.store(value, std::memory_order_relaxed); }
+  Gauge();  // a gauge of its own, in no registry
+  explicit Gauge(prometheus::Gauge* series);  // a registry's series
+  ~Gauge();
+  Gauge(const Gauge&) = delete;
+  Gauge& operator=(const Gauge&) = delete;
+
+  void Set(double value);
   void Inc(double delta = 1.0);
   void Dec(double delta = 1.0) { Inc(-delta); }
-  double Value() const { return value_.load(std::memory_order_relaxed); }
+  double Value() const;
 
  private:
-  std::atomic<double> value_{0.0};
+  std::unique_ptr<prometheus::Gauge> own_;
+  prometheus::Gauge* series_;
 };
 
 // Observations counted into fixed buckets (upper bounds, strictly
@@ -84,21 +113,29 @@ class Histogram {
     double sum = 0;
   };
 
+  // A histogram of its own, in no registry.
   explicit Histogram(std::shared_ptr<const std::vector<double>> bounds);
-  void Observe(double value);
-  // Bucket counts are read one by one, so a snapshot taken during Observe()
-  // calls may miss the newest ones, but it is always self-consistent:
+  // A registry's series.
+  Histogram(std::shared_ptr<const std::vector<double>> bounds,
+            prometheus::Histogram* series);
+  ~Histogram();
+  Histogram(const Histogram&) = delete;
+  Histogram& operator=(const Histogram&) = delete;
+
+  void Observe(double value);  // NaN is ignored
+  // Self-consistent (prometheus-cpp observes and collects under one lock):
   // buckets are cumulative and count equals the +Inf bucket.
   Snapshot Snap() const;
   const std::vector<double>& bounds() const { return *bounds_; }
 
  private:
   std::shared_ptr<const std::vector<double>> bounds_;
-  std::unique_ptr<std::atomic<uint64_t>[]> buckets_;  // bounds + 1, not cum.
-  std::atomic<double> sum_{0.0};
+  std::unique_ptr<prometheus::Histogram> own_;
+  prometheus::Histogram* series_;
 };
 
-// What a family is, for rendering. Internal to the registry.
+// What a family is: its name, type and label names. Internal to the
+// registry, which keeps one per name to check re-registrations.
 class FamilyBase {
  public:
   enum class Type { kCounter, kGauge, kHistogram };
@@ -109,13 +146,11 @@ class FamilyBase {
   FamilyBase& operator=(const FamilyBase&) = delete;
 
   const std::string& name() const { return name_; }
+  const std::string& help() const { return help_; }  // escaped
   Type type() const { return type_; }
   const std::vector<std::string>& label_names() const { return label_names_; }
-  // Appends the HELP and TYPE lines and every series to *out.
-  void Render(std::string* out) const;
 
  protected:
-  virtual void RenderSeries(std::string* out) const = 0;
   // Throws std::invalid_argument unless values has one entry per label name.
   void CheckArity(const LabelValues& values) const;
 
@@ -130,7 +165,9 @@ class FamilyBase {
 template <typename M>
 class Family final : public FamilyBase {
  public:
-  using Factory = std::function<std::unique_ptr<M>()>;
+  // Makes the series of a list of label values (in the prometheus-cpp
+  // family the registry made for this one).
+  using Factory = std::function<std::unique_ptr<M>(const LabelValues&)>;
   Family(std::string name, std::string help, Type type,
          std::vector<std::string> label_names, Factory factory)
       : FamilyBase(std::move(name), std::move(help), type,
@@ -149,25 +186,15 @@ class Family final : public FamilyBase {
     CheckArity(values);
     std::unique_lock lock(mu_);
     auto& slot = series_[values];
-    if (!slot) slot = factory_();
+    if (!slot) slot = factory_(values);
     return slot.get();
   }
-
- protected:
-  void RenderSeries(std::string* out) const override;
 
  private:
   Factory factory_;
   mutable std::shared_mutex mu_;
   std::map<LabelValues, std::unique_ptr<M>> series_;
 };
-
-template <>
-void Family<Counter>::RenderSeries(std::string* out) const;
-template <>
-void Family<Gauge>::RenderSeries(std::string* out) const;
-template <>
-void Family<Histogram>::RenderSeries(std::string* out) const;
 
 // One sample of a callback family.
 struct LabeledValue {
@@ -177,7 +204,8 @@ struct LabeledValue {
 
 class Registry {
  public:
-  Registry() = default;
+  Registry();
+  ~Registry();
   Registry(const Registry&) = delete;
   Registry& operator=(const Registry&) = delete;
 
@@ -213,16 +241,21 @@ class Registry {
                                                 int count);
 
  private:
+  struct Callback {
+    std::string help;
+    std::vector<std::string> label_names;
+    std::shared_ptr<std::function<std::vector<LabeledValue>()>> fn;
+  };
   // Returns the family `name` if compatible, else registers make().
   FamilyBase& GetOrAdd(const std::string& name, FamilyBase::Type type,
                        const std::vector<std::string>& label_names,
-                       const std::function<bool(const FamilyBase&)>& same,
-                       const std::function<std::shared_ptr<FamilyBase>()>& make,
-                       bool callback);
+                       const std::function<bool()>& same,
+                       const std::function<std::shared_ptr<FamilyBase>()>& make);
 
+  std::shared_ptr<prometheus::Registry> registry_;
   mutable std::mutex mu_;
   std::map<std::string, std::shared_ptr<FamilyBase>> families_;
-  std::map<std::string, bool> is_callback_;
+  std::map<std::string, Callback> callbacks_;
   std::map<std::string, std::vector<double>> histogram_bounds_;
 };
 

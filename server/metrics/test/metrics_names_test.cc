@@ -90,6 +90,10 @@ TEST(MetricsNamesTest, DaemonRendersTheGoldenNamesAndLabels) {
   iom::testing::DaemonProcess daemon(options);
   ASSERT_TRUE(daemon.Start()) << daemon.Log();
   httplib::Client client("127.0.0.1", daemon.port());
+  // One connection: a request is counted after its response is written and
+  // before the next request on the connection is read, so the scrape sees
+  // every earlier request (on fresh connections it could race them).
+  client.set_keep_alive(true);
   // One request of each kind a fresh daemon answers, so the labelled
   // families have a series: a probe, a read, a 404, a rejected body.
   ASSERT_TRUE(client.Get("/healthz"));
