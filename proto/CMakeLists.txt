@@ -18,7 +18,10 @@ add_library(iom_proto
   frame.cc
   ${CMAKE_CURRENT_BINARY_DIR}/builtin_tasks.cc
 )
-target_link_libraries(iom_proto PUBLIC nlohmann_json::nlohmann_json)
+# OpenSSL's libcrypto: base64 (EVP_EncodeBlock/EVP_DecodeBlock, base64.cc).
+find_package(OpenSSL REQUIRED)
+target_link_libraries(iom_proto PUBLIC nlohmann_json::nlohmann_json
+                      PRIVATE OpenSSL::Crypto)
 target_include_directories(iom_proto PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>)
 
