@@ -21,6 +21,26 @@ if(IOM_BUILD_TESTS AND TARGET iomd)
   add_dependencies(metrics_names_test iomd)
 endif()
 
+# The layering (tools/layering/check_layering.py): a forbidden include
+# fails, and so does a docs/architecture.md whose graph is not the one the
+# includes draw; the self-test runs the checker on fixture trees with one
+# forbidden include each (and a clean one).
+if(IOM_BUILD_TESTS)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME layering_check
+      COMMAND ${Python3_EXECUTABLE}
+              ${CMAKE_SOURCE_DIR}/tools/layering/check_layering.py
+              --root ${CMAKE_SOURCE_DIR}
+              --check-doc ${CMAKE_SOURCE_DIR}/docs/architecture.md)
+    add_test(NAME layering_check_self_test
+      COMMAND ${Python3_EXECUTABLE}
+              ${CMAKE_SOURCE_DIR}/tools/layering/test/check_layering_test.py)
+    set_tests_properties(layering_check layering_check_self_test
+      PROPERTIES LABELS unit)
+  endif()
+endif()
+
 foreach(dir integration fault hostile contract fuzz deploy mcp python ui)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
