@@ -67,7 +67,7 @@ endif()
 
 # Starts build/bin/iomd as a real process (also used by tests/contract).
 add_library(iom_iomd_process STATIC test/iomd_process.cc)
-target_link_libraries(iom_iomd_process PUBLIC iom_test_paths)
+target_link_libraries(iom_iomd_process PUBLIC iom_test_paths iom_test_launch)
 
 iom_test(client_codec_test
   SOURCES test/codec_test.cc

@@ -2,13 +2,19 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/mock_vlm/CMakeLists.txt)
   add_subdirectory(mock_vlm)
 endif()
 
+# The one child-process launcher and the loopback socket helpers, for the
+# tests and the benchmarks (bench/load) alike: no test framework in it.
+add_library(iom_test_launch STATIC support/child_process.cc
+                                   support/loopback.cc)
+target_include_directories(iom_test_launch PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>)
+
 # Shared test support: a real iomd child process, synthetic camera frames.
 if(IOM_BUILD_TESTS)
-  add_library(iom_test_support STATIC support/child_process.cc
-                                      support/daemon_process.cc
+  add_library(iom_test_support STATIC support/daemon_process.cc
                                       support/scenes.cc)
   target_link_libraries(iom_test_support PUBLIC ${IOM_OPENCV_LIBS}
-                        iom_test_paths)
+                        iom_test_paths iom_test_launch)
 endif()
 
 # /metrics keeps its names and label sets (server/metrics/test): a real

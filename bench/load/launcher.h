@@ -1,12 +1,16 @@
 // Starts iomd for a load run (when no --url is given): a fresh data dir,
-// port 0, the extra flags of the run; its output goes to a log file.
+// port 0, the extra flags of the run; its output goes to a log file. The
+// process itself is tests/support's ChildProcess, the tests' launcher.
 #ifndef IOM_BENCH_LOAD_LAUNCHER_H_
 #define IOM_BENCH_LOAD_LAUNCHER_H_
 
 #include <sys/types.h>
 
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "tests/support/child_process.h"
 
 namespace iom::load {
 
@@ -19,13 +23,12 @@ class Launched {
   int Stop();
   ~Launched();
 
-  pid_t pid() const { return pid_; }
-  int port() const { return port_; }
+  pid_t pid() const { return process_ ? process_->pid() : -1; }
+  int port() const { return process_ ? process_->port() : 0; }
   const std::string& log_path() const { return log_path_; }
 
  private:
-  pid_t pid_ = -1;
-  int port_ = 0;
+  std::unique_ptr<iom::testing::ChildProcess> process_;
   std::string log_path_;
 };
 

@@ -1,8 +1,5 @@
 #include "bench/load/slow_flood.h"
 
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -10,6 +7,8 @@
 #include <chrono>
 #include <string>
 #include <vector>
+
+#include "tests/support/loopback.h"
 
 namespace iom::load {
 namespace {
@@ -22,23 +21,6 @@ struct Slot {
   int lines = 0;
   Clock::time_point next;  // next line, or reopen when fd < 0
 };
-
-int OpenFrom(const std::string& from, int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK, 0);
-  if (fd < 0) return -1;
-  sockaddr_in src{}, dst{};
-  src.sin_family = dst.sin_family = AF_INET;
-  inet_pton(AF_INET, from.c_str(), &src.sin_addr);
-  inet_pton(AF_INET, "127.0.0.1", &dst.sin_addr);
-  dst.sin_port = htons(uint16_t(port));
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&src), sizeof(src)) != 0 ||
-      (::connect(fd, reinterpret_cast<sockaddr*>(&dst), sizeof(dst)) != 0 &&
-       errno != EINPROGRESS)) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
 
 }  // namespace
 
@@ -77,7 +59,7 @@ void SlowFlood::Run() {
     size_t open = 0;
     for (Slot& s : slots) {
       if (s.fd < 0 && now >= s.next) {
-        s.fd = OpenFrom(s.from, port_);
+        s.fd = iom::testing::ConnectLoopback(port_, s.from, /*nonblocking=*/true);
         s.lines = 0;
         s.next = now;
         if (s.fd >= 0) ++opened_;

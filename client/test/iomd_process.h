@@ -1,4 +1,5 @@
-// Test support: runs build/bin/iomd (or any binary) as a real child process.
+// Test support: runs build/bin/iomd (or any binary) as a real child process,
+// over tests/support's ChildProcess and RunProcess.
 //
 // IomdProcess starts `iomd --listen 127.0.0.1:0 --data-dir <fresh temp dir>`
 // with the IOM_* variables of the test's own environment removed (so a
@@ -13,12 +14,12 @@
 #ifndef IOM_CLIENT_TEST_IOMD_PROCESS_H_
 #define IOM_CLIENT_TEST_IOMD_PROCESS_H_
 
-#include <sys/types.h>
-
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "tests/support/child_process.h"
 
 namespace iom::client::testing {
 
@@ -46,7 +47,7 @@ class IomdProcess {
 
  private:
   IomdProcess() = default;
-  pid_t pid_ = -1;
+  std::unique_ptr<iom::testing::ChildProcess> process_;
   int port_ = 0;
   std::string root_;  // temp dir: data/ and iomd.log
   std::string data_dir_;

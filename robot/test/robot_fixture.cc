@@ -1,14 +1,9 @@
 #include "robot/test/robot_fixture.h"
 
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
-#include <spawn.h>
-#include <sys/socket.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,8 +11,7 @@
 #include <sstream>
 
 #include "proto/catalog_lookup.h"
-
-extern char** environ;
+#include "tests/support/child_process.h"
 
 namespace iom::robot::testing {
 
@@ -60,62 +54,13 @@ void WriteFile(const std::string& path, const std::string& text,
   if (executable) ::chmod(path.c_str(), 0755);
 }
 
-static std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
-
-RefusingPort::RefusingPort() {
-  fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof(addr);
-  if (fd_ >= 0 &&
-      ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
-      ::getsockname(fd_, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
-    port_ = ntohs(addr.sin_port);
-  }
-  EXPECT_NE(port_, 0) << "no loopback port to refuse connections on";
-}
-
-RefusingPort::~RefusingPort() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
 CommandResult RunRobot(const std::vector<std::string>& args) {
-  static int counter = 0;
-  const std::string base = (std::filesystem::temp_directory_path() /
-                            ("iom_robot_cmd_" + std::to_string(::getpid()) +
-                             "_" + std::to_string(counter++)))
-                               .string();
   std::vector<std::string> argv = {std::string(IOM_BIN_DIR) + "/iom-robot"};
   argv.insert(argv.end(), args.begin(), args.end());
-  std::vector<char*> ptrs;
-  for (std::string& a : argv) ptrs.push_back(a.data());
-  ptrs.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, (base + ".out").c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_addopen(&actions, 2, (base + ".err").c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  pid_t pid = 0;
-  CommandResult result;
-  if (posix_spawn(&pid, argv[0].c_str(), &actions, nullptr, ptrs.data(),
-                  environ) == 0) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  posix_spawn_file_actions_destroy(&actions);
-  result.out = Slurp(base + ".out");
-  result.err = Slurp(base + ".err");
-  std::filesystem::remove(base + ".out");
-  std::filesystem::remove(base + ".err");
-  return result;
+  iom::testing::RunOptions options;
+  options.timeout = std::chrono::minutes(10);  // a robot run is never killed
+  const iom::testing::ProcessOutput run = iom::testing::RunProcess(argv, options);
+  return CommandResult{run.exit_code, run.out, run.err};
 }
 
 void RobotTest::SetUp() {

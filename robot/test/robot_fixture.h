@@ -15,6 +15,7 @@
 
 #include "proto/task.h"
 #include "tests/support/daemon_process.h"
+#include "tests/support/loopback.h"
 
 namespace iom {
 // Readable gtest failures for op logs.
@@ -40,24 +41,9 @@ struct CommandResult {
   std::string out;
   std::string err;
 };
-// A loopback port nothing listens on (connections are refused) while the
-// object lives: the socket stays bound without listening, so no other test
-// running in parallel can take the port.
-class RefusingPort {
- public:
-  RefusingPort();
-  ~RefusingPort();
-  RefusingPort(const RefusingPort&) = delete;
-  RefusingPort& operator=(const RefusingPort&) = delete;
-  int port() const { return port_; }
-  std::string url() const {
-    return "http://127.0.0.1:" + std::to_string(port_);
-  }
-
- private:
-  int fd_ = -1;
-  int port_ = 0;
-};
+// A loopback port nothing listens on while the object lives
+// (tests/support/loopback.h).
+using iom::testing::RefusingPort;
 
 // Runs build/bin/iom-robot with `args` (no shell), capturing its output.
 CommandResult RunRobot(const std::vector<std::string>& args);

@@ -46,5 +46,6 @@ iom_test(http_server_test
     test/http_server_limits_test.cc
     test/http_server_fairness_test.cc
     test/test_client.cc
-  LIBS iom_http PkgConfig::HTTPLIB spdlog::spdlog nlohmann_json::nlohmann_json
+  LIBS iom_http iom_test_launch PkgConfig::HTTPLIB spdlog::spdlog
+       nlohmann_json::nlohmann_json
   LABELS integration)

@@ -37,7 +37,7 @@ iom_test(vlm_integration_test
     test/client_fault_test.cc
     test/client_integration_test.cc
     test/mock_answer_integration_test.cc
-  LIBS iom_vlm PkgConfig::HTTPLIB JPEG::JPEG
+  LIBS iom_vlm iom_test_launch PkgConfig::HTTPLIB JPEG::JPEG
   LABELS integration)
 if(TARGET vlm_integration_test)
   # The mock is defined later (tests/), which add_dependencies allows.

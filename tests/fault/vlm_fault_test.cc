@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "tests/fault/fault_fixture.h"
+#include "tests/support/loopback.h"
 
 namespace iom::testing {
 namespace {
@@ -30,19 +31,6 @@ struct VlmFault {
   std::vector<std::string> mock_args;  // empty name list: no mock (refused)
   bool refused = false;
 };
-
-// A loopback port with nothing listening (bound, then closed).
-int ClosedPort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
-  socklen_t len = sizeof(addr);
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
@@ -62,7 +50,7 @@ TEST_P(VlmFaultTest, NoRequestWaitsPastItsDeadlineAndNoEncounterIsLost) {
   std::unique_ptr<MockVlmProcess> mock;
   std::string base_url;
   if (fault.refused) {
-    base_url = "http://127.0.0.1:" + std::to_string(ClosedPort()) + "/v1";
+    base_url = "http://127.0.0.1:" + std::to_string(UnusedLoopbackPort()) + "/v1";
   } else {
     mock = std::make_unique<MockVlmProcess>((dir_ / "mock.log").string(),
                                             fault.mock_args);

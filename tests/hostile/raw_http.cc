@@ -1,6 +1,5 @@
 #include "tests/hostile/raw_http.h"
 
-#include <arpa/inet.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
@@ -9,6 +8,8 @@
 
 #include <cstdlib>
 #include <thread>
+
+#include "tests/support/loopback.h"
 
 namespace iom::testing {
 namespace {
@@ -46,15 +47,8 @@ RawReply RawExchange(int port, const std::vector<std::string>& chunks,
                      std::chrono::milliseconds read_for,
                      bool stop_after_first) {
   RawReply out;
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    ::close(fd);
-    return out;
-  }
+  const int fd = ConnectLoopback(port);
+  if (fd < 0) return out;
   const int one = 1;
   ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
   timeval send_timeout{10, 0};
@@ -100,18 +94,7 @@ RawReply RawExchange(int port, const std::vector<std::string>& chunks,
 }
 
 int ConnectFrom(const std::string& from, int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in src{}, dst{};
-  src.sin_family = dst.sin_family = AF_INET;
-  inet_pton(AF_INET, from.c_str(), &src.sin_addr);
-  inet_pton(AF_INET, "127.0.0.1", &dst.sin_addr);
-  dst.sin_port = htons(static_cast<uint16_t>(port));
-  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&src), sizeof(src)) ||
-      ::connect(fd, reinterpret_cast<sockaddr*>(&dst), sizeof(dst))) {
-    if (fd >= 0) ::close(fd);
-    return -1;
-  }
-  return fd;
+  return ConnectLoopback(port, from);
 }
 
 bool SendAll(int fd, const std::string& data) {

@@ -1,11 +1,10 @@
 // Hostile and malformed requests against the real daemon: rejected with the
 // JSON error, nothing stored, and the daemon keeps serving.
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include "tests/integration/daemon_fixture.h"
+#include "tests/support/loopback.h"
 
 namespace iom::testing {
 namespace {
@@ -14,15 +13,8 @@ using json = nlohmann::json;
 
 // Sends raw bytes on a fresh connection and returns what came back.
 std::string RawExchange(int port, const std::string& request) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    ::close(fd);
-    return "";
-  }
+  const int fd = ConnectLoopback(port);
+  if (fd < 0) return "";
   timeval timeout{10, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
   (void)!::send(fd, request.data(), request.size(), MSG_NOSIGNAL);

@@ -3,9 +3,7 @@
 // and a forwarded client address is believed only from a trusted proxy.
 // Clients bind to 127.0.0.x to act as several hosts. No timing assertions:
 // waits are generous bounds, the assertions are on the answers.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -16,6 +14,7 @@
 
 #include "nlohmann/json.hpp"
 #include "server/http/test/server_fixture.h"
+#include "tests/support/loopback.h"
 
 namespace iom::http::testing {
 namespace {
@@ -28,21 +27,8 @@ constexpr auto kGenerous = seconds(10);
 // A loopback connection from source address `from` (127.0.0.x).
 class FromSocket {
  public:
-  FromSocket(const char* from, int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in src{};
-    src.sin_family = AF_INET;
-    inet_pton(AF_INET, from, &src.sin_addr);
-    sockaddr_in dst{};
-    dst.sin_family = AF_INET;
-    dst.sin_port = htons(uint16_t(port));
-    inet_pton(AF_INET, "127.0.0.1", &dst.sin_addr);
-    if (::bind(fd_, reinterpret_cast<sockaddr*>(&src), sizeof(src)) != 0 ||
-        ::connect(fd_, reinterpret_cast<sockaddr*>(&dst), sizeof(dst)) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-    }
-  }
+  FromSocket(const char* from, int port)
+      : fd_(iom::testing::ConnectLoopback(port, from)) {}
   ~FromSocket() {
     if (fd_ >= 0) ::close(fd_);
   }

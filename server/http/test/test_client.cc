@@ -1,7 +1,5 @@
 #include "server/http/test/test_client.h"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -10,23 +8,14 @@
 #include <stdexcept>
 
 #include "nlohmann/json.hpp"
+#include "tests/support/loopback.h"
 
 namespace iom::http::testing {
 
 using Steady = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
-RawSocket::RawSocket(int port) {
-  fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(uint16_t(port));
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) {
-    ::close(fd_);
-    fd_ = -1;
-  }
-}
+RawSocket::RawSocket(int port) : fd_(iom::testing::ConnectLoopback(port)) {}
 
 RawSocket::~RawSocket() {
   if (fd_ >= 0) ::close(fd_);

@@ -1,17 +1,19 @@
 // MockVlmProcess: runs build/bin/iom-mock-vlm as a real child process on a
 // free loopback port for integration tests, and drives its /_mock routes.
 //
-// Ownership: the object owns the child; the destructor stops it (SIGTERM,
-// then SIGKILL if it does not exit). Thread-safety: one test thread.
+// Ownership: the object owns the child (a tests/support ChildProcess, its
+// output in a log file of its own); the destructor stops it (SIGTERM, then
+// SIGKILL if it does not exit). Thread-safety: one test thread.
 #ifndef IOM_SERVER_VLM_TEST_MOCK_PROCESS_H_
 #define IOM_SERVER_VLM_TEST_MOCK_PROCESS_H_
-
-#include <sys/types.h>
 
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "tests/support/child_process.h"
+#include "tests/support/loopback.h"
 
 namespace iom::vlm::testing {
 
@@ -25,7 +27,7 @@ class MockVlmProcess {
   MockVlmProcess(const MockVlmProcess&) = delete;
   MockVlmProcess& operator=(const MockVlmProcess&) = delete;
 
-  int port() const { return port_; }
+  int port() const { return process_->port(); }
   // "http://127.0.0.1:PORT/v1"
   std::string base_url() const;
 
@@ -43,14 +45,14 @@ class MockVlmProcess {
            std::string* response, const std::string& authorization = "");
 
  private:
-  MockVlmProcess(pid_t pid, int port) : pid_(pid), port_(port) {}
+  explicit MockVlmProcess(std::unique_ptr<iom::testing::ChildProcess> process)
+      : process_(std::move(process)) {}
 
-  pid_t pid_;
-  int port_;
+  std::unique_ptr<iom::testing::ChildProcess> process_;
 };
 
 // A loopback port nothing listens on (bound, then released).
-int UnusedLoopbackPort();
+using iom::testing::UnusedLoopbackPort;
 
 }  // namespace iom::vlm::testing
 
