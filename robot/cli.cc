@@ -16,6 +16,11 @@
 namespace iom::robot::cli {
 namespace {
 
+// A loopback or LAN daemon accepts in milliseconds: past 3 s a connect is
+// failing, and the robot should fall back (probe, spool) rather than wait
+// out a long --timeout-ms meant for slow responses.
+constexpr int kMaxConnectTimeoutMs = 3000;
+
 constexpr char kUserAgent[] = "iom-robot/0.1.0";
 
 int Fail(int code, const std::string& message) {
@@ -42,8 +47,8 @@ client::ClientOptions ClientOptionsFor(const ServerArgs& args,
   o.base_url = args.server;
   o.token = token;
   o.read_timeout = o.write_timeout = std::chrono::milliseconds(args.timeout_ms);
-  o.connect_timeout =
-      std::chrono::milliseconds(std::min(args.timeout_ms, 3000));
+  o.connect_timeout = std::chrono::milliseconds(
+      std::min(args.timeout_ms, kMaxConnectTimeoutMs));
   o.max_retries = args.retries;
   o.user_agent = kUserAgent;
   return o;

@@ -17,6 +17,11 @@ extern char** environ;
 namespace iom::robot {
 namespace {
 
+// Polling a running skill: short pauses first (most ops end within
+// milliseconds), capped at 20 ms so its end is seen promptly without
+// spinning on waitpid.
+constexpr std::chrono::milliseconds kMaxWaitPause{20};
+
 using Clock = std::chrono::steady_clock;
 
 void ReplaceAll(std::string& text, const std::string& from,
@@ -197,7 +202,7 @@ SkillResult CommandExecutor::Wait(int pid,
     }
     if (Clock::now() >= deadline) break;
     std::this_thread::sleep_for(pause);
-    pause = std::min(pause * 2, std::chrono::milliseconds(20));
+    pause = std::min(pause * 2, kMaxWaitPause);
   }
   spdlog::warn("robot: skill pid={} ran past {} ms; stopping it", pid,
                timeout.count());

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 
 namespace iom::robot {
 namespace {
@@ -61,6 +62,7 @@ StatusOr<EncounterReport> EncounterRunner::RunEncounter(const Task& task) {
                report.idempotency_key, task.name(), camera_->Describe(),
                executor_->Describe());
   Recall(task, *first, report);
+  if (options_.after_recall) options_.after_recall(task, report);
   std::vector<std::string> frames;
   Act(task, report, frames);
   spdlog::info("robot: encounter {} ops={} goal_reached={}{}",
@@ -81,7 +83,11 @@ void EncounterRunner::Recall(const Task& task, const std::string& first_frame,
   ask.image = first_frame;
   ask.robot_id = options_.robot_id;
   ask.object_key = options_.object_key;
+  const auto asked = std::chrono::steady_clock::now();
   client::Result<client::RecallResult> recall = recaller->Recall(ask);
+  report.recall_ms = std::chrono::duration<double, std::milli>(
+                         std::chrono::steady_clock::now() - asked)
+                         .count();
   report.procedure = LocalProbe(task);
   report.source = policy::ProcedureOrigin::kProbe;
   if (!recall.ok()) {
@@ -115,6 +121,8 @@ void EncounterRunner::Act(const Task& task, EncounterReport& report,
   policy::SoftBiasSequencer sequencer(task, report.procedure, report.source,
                                       options_.sequencer);
   executor_->BeginEncounter(task);
+  const bool after_each_op =
+      options_.frame_timing == FrameTiming::kAfterEachOp;
   bool camera_done = options_.max_frames == 0;
   int index = 0;
   while (std::optional<std::string> op = sequencer.Next()) {
@@ -133,8 +141,9 @@ void EncounterRunner::Act(const Task& task, EncounterReport& report,
     spdlog::info("robot: op {} {}: {} ({})", request.index, *op,
                  OutcomeName(result.outcome), result.detail);
     sequencer.Report(*op, result.outcome, result.goal_reached);
-    if (!camera_done) RecordFrame(frames, camera_done);
+    if (after_each_op && !camera_done) RecordFrame(frames, camera_done);
   }
+  if (!after_each_op && !camera_done) RecordFrame(frames, camera_done);
   report.operations = sequencer.log();
   report.goal_reached = sequencer.goal_reached();
   report.timed_out = sequencer.timed_out();

@@ -25,6 +25,7 @@
 
 #include <iom/client.h>
 
+#include <functional>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
@@ -39,6 +40,14 @@
 
 namespace iom::robot {
 
+struct EncounterReport;
+
+// When the runner records the encounter's frames (besides the first).
+enum class FrameTiming {
+  kAfterEachOp,  // after each op, up to max_frames: the robot's view
+  kAtEnd,        // one frame when the episode ends: the state it leaves
+};
+
 struct RunnerOptions {
   std::string robot_id;
   // Sent with the recall and the encounter (an asset tag, a fiducial id).
@@ -48,9 +57,14 @@ struct RunnerOptions {
   int max_frames = 8;
   FrameSpec first_frame{640, 90};  // recalled, and may become a key view
   FrameSpec frame{320, 80};        // the keyframes for VLM distillation
+  FrameTiming frame_timing = FrameTiming::kAfterEachOp;
   // A client for the recall only, with a short timeout so a slow daemon
   // does not hold the robot up; null uses the main client.
   client::Client* recall_client = nullptr;
+  // Evaluation only (iom-sim's wrong-procedure injection): called after the
+  // recall and before the robot acts; may replace report.procedure. A
+  // robot leaves it empty.
+  std::function<void(const Task&, EncounterReport&)> after_recall;
 };
 
 // How the encounter reached the daemon.
@@ -69,6 +83,7 @@ struct EncounterReport {
   std::string idempotency_key;
   std::optional<client::RecallResult> recall;  // set when recall answered
   std::string recall_error;                    // set when it did not
+  double recall_ms = 0;                        // the recall's round trip
   Procedure procedure;                         // K, what the robot was given
   policy::ProcedureOrigin source = policy::ProcedureOrigin::kProbe;
   std::vector<ExecutedOp> operations;  // as posted

@@ -9,8 +9,12 @@
 
 namespace iom::robot {
 
+// Op and task names of the catalog are a few dozen characters; 128 leaves
+// room and keeps a command line or URL built from them short.
+constexpr size_t kMaxSkillTokenLength = 128;
+
 bool IsSafeSkillToken(const std::string& value) {
-  if (value.empty() || value.size() > 128) return false;
+  if (value.empty() || value.size() > kMaxSkillTokenLength) return false;
   for (size_t i = 0; i < value.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(value[i]);
     const bool alnum = std::isalnum(c) != 0;

@@ -6,6 +6,11 @@
 #include <regex>
 
 namespace iom::robot {
+namespace {
+// A skill endpoint on the robot's own network accepts at once: a connect
+// past 3 s means it is down, whatever the op's (long) timeout allows.
+constexpr std::chrono::milliseconds kMaxConnect{3000};
+}  // namespace
 
 struct HttpSkillExecutor::Connection {
   explicit Connection(const std::string& origin) : client(origin) {}
@@ -30,7 +35,7 @@ StatusOr<std::unique_ptr<HttpSkillExecutor>> HttpSkillExecutor::Create(
   c.set_tcp_nodelay(true);
   c.set_keep_alive(true);
   const auto timeout = options.op_timeout;
-  const auto connect = std::min(timeout, std::chrono::milliseconds(3000));
+  const auto connect = std::min(timeout, kMaxConnect);
   c.set_connection_timeout(connect);
   c.set_read_timeout(timeout);
   c.set_write_timeout(connect);

@@ -1,8 +1,9 @@
 add_subdirectory(render)
 
-add_library(iom_sim world.cc evaluator.cc evaluator_iom.cc report.cc plot.cc)
+add_library(iom_sim world.cc sim_robot.cc evaluator.cc evaluator_iom.cc
+  report.cc plot.cc)
 target_link_libraries(iom_sim
-  PUBLIC iom_sim_render iom_policy iom_proto iom_client
+  PUBLIC iom_sim_render iom_robot iom_policy iom_proto iom_client
          nlohmann_json::nlohmann_json
   PRIVATE ${IOM_OPENCV_LIBS} spdlog::spdlog)
 
@@ -10,7 +11,7 @@ add_executable(iom-sim sim_main.cc)
 target_link_libraries(iom-sim PRIVATE iom_sim CLI11::CLI11 spdlog::spdlog)
 
 iom_test(sim_test
-  SOURCES test/world_test.cc test/eval_test.cc
+  SOURCES test/world_test.cc test/eval_test.cc test/sim_robot_test.cc
   LIBS iom_sim iom_test_support
   LABELS integration)
 if(TARGET sim_test)

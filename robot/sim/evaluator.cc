@@ -88,7 +88,7 @@ void Evaluator::RunOfflineVariant(const Task& task,
   for (const SimInstance& inst : world) starts.push_back(inst.start);
   for (int e = 0; e < config_.encounters; ++e) {
     for (const SimInstance& inst : world) {
-      std::mt19937_64 rng(MixSeed(config_.seed, inst.index, e, 11));
+      std::mt19937_64 rng(MixSeed(config_.seed, inst.index, e, kOfflineSalt));
       const bool gt = variant == "GT";
       const Procedure k = gt ? task.optimal_for(starts[inst.index]).front()
                              : ChooseRandom(task, rng);

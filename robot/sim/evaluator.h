@@ -21,6 +21,7 @@
 #include "iom/client.h"
 #include "policy/sequencer.h"
 #include "proto/task.h"
+#include "robot/encounter_runner.h"
 #include "robot/sim/world.h"
 
 namespace iom::sim {
@@ -80,6 +81,13 @@ struct TaskReport {
   std::optional<double> Recovery() const;
 };
 
+// Salts of the per-(instance, encounter) seeds: each purpose draws its own
+// stream, so the offline variants, the IOM variant's episodes and its views
+// do not share draws (the values are arbitrary; changing one reseeds).
+inline constexpr uint64_t kOfflineSalt = 11;
+inline constexpr uint64_t kIomSalt = 13;
+inline constexpr uint64_t kViewSalt = 17;
+
 class Evaluator {
  public:
   // `client` may be null when only Random and GT are run.
@@ -102,6 +110,10 @@ class Evaluator {
                          const std::string& variant, VariantStats& stats);
   void RunIom(const Task& task, const std::vector<SimInstance>& world,
               VariantStats& stats);
+  // The encounter loop's options for the IOM variant; its after_recall
+  // hook counts recalls and injects wrong procedures from `rng`.
+  robot::RunnerOptions RunnerOptionsFor(std::mt19937_64& rng,
+                                        VariantStats& stats) const;
 
   EvalConfig config_;
   client::Client* client_;

@@ -1,17 +1,17 @@
-// The IOM variant: every encounter recalls from its first camera frame and
-// posts what happened, over HTTP, as a robot would.
-#include <chrono>
+// The IOM variant: every encounter is robot::EncounterRunner's loop (the
+// one iom-robot runs) with a simulated camera and executor: recall from
+// the first frame, the soft-bias sequencer, the post.
+#include <spdlog/spdlog.h>
+
 #include <map>
 #include <set>
 
-#include <spdlog/spdlog.h>
-
+#include "robot/encounter_runner.h"
 #include "robot/sim/evaluator.h"
+#include "robot/sim/sim_robot.h"
 
 namespace iom::sim {
 namespace {
-
-using policy::ProcedureOrigin;
 
 // Which daemon instances each simulated instance became (a missed
 // recognition creates another), to score recognition.
@@ -45,6 +45,32 @@ class IdentityBook {
 
 }  // namespace
 
+robot::RunnerOptions Evaluator::RunnerOptionsFor(std::mt19937_64& rng,
+                                                 VariantStats& stats) const {
+  robot::RunnerOptions options;
+  options.robot_id = config_.robot_id;
+  options.sequencer.max_ops = config_.max_ops;
+  // The frame of the state the episode leaves, for the daemon's key views.
+  options.max_frames = config_.send_frames ? 1 : 0;
+  options.frame_timing = robot::FrameTiming::kAtEnd;
+  options.after_recall = [this, &rng, &stats](const Task& t,
+                                              robot::EncounterReport& r) {
+    if (!r.recall || r.recall->kind != "recalled") return;
+    ++stats.recalled;
+    // The evaluation's wrong memory: a recalled K replaced by another
+    // candidate with probability wrong_rate (docs/evaluation.md).
+    std::uniform_real_distribution<double> unit(0, 1);
+    if (config_.wrong_rate > 0 && unit(rng) < config_.wrong_rate &&
+        t.procedures().size() > 1) {
+      Procedure wrong = r.procedure;
+      while (wrong == r.procedure) wrong = ChooseRandom(t, rng);
+      r.procedure = wrong;
+      ++stats.wrong_injected;
+    }
+  };
+  return options;
+}
+
 void Evaluator::RunIom(const Task& task, const std::vector<SimInstance>& world,
                        VariantStats& stats) {
   IdentityBook book;
@@ -52,68 +78,37 @@ void Evaluator::RunIom(const Task& task, const std::vector<SimInstance>& world,
   for (const SimInstance& inst : world) starts.push_back(inst.start);
   for (int e = 0; e < config_.encounters; ++e) {
     for (const SimInstance& inst : world) {
-      std::mt19937_64 rng(MixSeed(config_.seed, inst.index, e, 13));
-      const WorldState& start = starts[inst.index];
-      const ViewConditions view =
-          RandomView(MixSeed(config_.seed, inst.index, e, 17),
-                     config_.difficulty);
-      const std::string frame = EncodeJpeg(
-          Render(inst.appearance, view, RenderStateOf(task, start)),
-          view.jpeg_quality);
-      const auto t0 = std::chrono::steady_clock::now();
-      client::Result<client::RecallResult> recall =
-          client_->Recall({task.name(), frame, config_.robot_id, {}});
-      stats.recall_ms.push_back(std::chrono::duration<double, std::milli>(
-                                    std::chrono::steady_clock::now() - t0)
-                                    .count());
-      Procedure k = task.probes().front();
-      ProcedureOrigin source = ProcedureOrigin::kProbe;
-      if (!recall.ok()) {
-        ++stats.errors;  // the robot falls back to probing
+      std::mt19937_64 rng(MixSeed(config_.seed, inst.index, e, kIomSalt));
+      SimulatedObject object{
+          &task, &inst.appearance,
+          RandomView(MixSeed(config_.seed, inst.index, e, kViewSalt),
+                     config_.difficulty),
+          starts[inst.index], config_.slip_rate, &rng};
+      SimCamera camera(&object);
+      SimExecutor executor(&object);
+      robot::EncounterRunner runner(RunnerOptionsFor(rng, stats),
+                                    client_, &executor, &camera);
+      StatusOr<robot::EncounterReport> ran = runner.RunEncounter(task);
+      if (!ran.ok()) {  // the simulated camera always delivers
+        ++stats.errors;
+        continue;
+      }
+      const robot::EncounterReport& report = *ran;
+      stats.recall_ms.push_back(report.recall_ms);
+      if (!report.recall) {
+        ++stats.errors;  // the robot probed instead
       } else {
-        book.Score(*recall, inst.index, stats.recognition);
-        k = recall->procedure;
-        if (recall->kind == "recalled") {
-          source = ProcedureOrigin::kRecalled;
-          ++stats.recalled;
-          std::uniform_real_distribution<double> unit(0, 1);
-          if (config_.wrong_rate > 0 && unit(rng) < config_.wrong_rate &&
-              task.procedures().size() > 1) {
-            Procedure wrong = k;
-            while (wrong == k) wrong = ChooseRandom(task, rng);
-            k = wrong;
-            ++stats.wrong_injected;
-          }
-        }
+        book.Score(*report.recall, inst.index, stats.recognition);
       }
-      const EpisodeOutcome out = Play(task, start, k, source, rng);
-      Record(stats, e, out);
-      starts[inst.index] = task.NextEncounterStart(inst.start, out.left);
-
-      client::EncounterRequest post;
-      post.task = task.name();
-      post.robot_id = config_.robot_id;
-      if (recall.ok()) post.recall_id = recall->recall_id;
-      post.idempotency_key = "sim-" + std::to_string(nonce_) + "-" +
-                             task.name() + "-" + std::to_string(inst.index) +
-                             "-" + std::to_string(e);
-      post.first_frame = frame;
-      if (config_.send_frames) {
-        post.frames.push_back(EncodeJpeg(
-            Render(inst.appearance, view, RenderStateOf(task, out.left)),
-            view.jpeg_quality));
-      }
-      post.operations = out.log;
-      post.success = out.success;
-      post.conditioned_on = k;
-      client::Result<client::EncounterResult> posted =
-          client_->PostEncounter(post);
-      if (!posted.ok()) {
+      Record(stats, e,
+             {report.operations, task.GoalHolds(object.state), object.state});
+      starts[inst.index] = task.NextEncounterStart(inst.start, object.state);
+      if (report.delivery != robot::Delivery::kDelivered) {
         ++stats.errors;
         spdlog::warn("sim: task={} instance={} encounter={} post_error=\"{}\"",
-                     task.name(), inst.index, e, posted.error().ToString());
-      } else if (posted->instance_id) {
-        book.Learn(inst.index, *posted->instance_id);
+                     task.name(), inst.index, e, report.post_error);
+      } else if (report.posted->instance_id) {
+        book.Learn(inst.index, *report.posted->instance_id);
       }
     }
   }

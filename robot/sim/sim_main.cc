@@ -70,8 +70,8 @@ int RunEval(iom::sim::EvalConfig config, const std::string& server,
       std::cerr << "iom-sim: " << task.status().ToString() << "\n";
       return 1;
     }
-    spdlog::info("sim: task={} instances={} encounters={}", plan.task,
-                 plan.instances, config.encounters);
+    std::cerr << "sim: task=" << plan.task << " instances=" << plan.instances
+              << " encounters=" << config.encounters << "\n";
     StatusOr<iom::sim::TaskReport> report =
         evaluator.RunTask(*task, plan.instances);
     if (!report.ok()) {
@@ -127,7 +127,13 @@ int main(int argc, char** argv) {
   eval->add_option("--max-ops", config.max_ops)->capture_default_str();
   eval->add_flag("--no-cleanup", no_cleanup,
                  "keep the instances the run created");
+  // The encounter loop is iom-robot's, which logs every op at info: a run
+  // of hundreds of encounters shows its warnings only, unless asked.
+  std::string log_level = "warn";
+  eval->add_option("--log-level", log_level, "trace|debug|info|warn|error")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
   StatusOr<std::vector<iom::sim::TaskPlan>> plans = ParsePlans(tasks);
   if (!plans.ok()) {
     std::cerr << "iom-sim: " << plans.status().ToString() << "\n";
