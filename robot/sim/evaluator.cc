@@ -1,6 +1,7 @@
 #include "robot/sim/evaluator.h"
 
 #include <algorithm>
+#include <random>
 
 namespace iom::sim {
 namespace {
@@ -42,7 +43,7 @@ Evaluator::EpisodeOutcome Evaluator::Play(const Task& task,
                                           const WorldState& start,
                                           const Procedure& k,
                                           ProcedureOrigin source,
-                                          std::mt19937_64& rng) const {
+                                          Rng& rng) const {
   policy::SoftBiasSequencer sequencer(
       task, k, source, policy::SequencerOptions{.max_ops = config_.max_ops});
   WorldState state = start;
@@ -75,9 +76,9 @@ void Evaluator::Record(VariantStats& s, int index,
 }
 
 Procedure Evaluator::ChooseRandom(const Task& task,
-                                  std::mt19937_64& rng) const {
+                                  Rng& rng) const {
   const auto& ks = task.procedures();
-  return ks[rng() % ks.size()];
+  return ks[static_cast<size_t>(rng.Int(0, static_cast<int>(ks.size()) - 1))];
 }
 
 void Evaluator::RunOfflineVariant(const Task& task,
@@ -88,7 +89,7 @@ void Evaluator::RunOfflineVariant(const Task& task,
   for (const SimInstance& inst : world) starts.push_back(inst.start);
   for (int e = 0; e < config_.encounters; ++e) {
     for (const SimInstance& inst : world) {
-      std::mt19937_64 rng(MixSeed(config_.seed, inst.index, e, kOfflineSalt));
+      Rng rng(MixSeed(config_.seed, inst.index, e, kOfflineSalt));
       const bool gt = variant == "GT";
       const Procedure k = gt ? task.optimal_for(starts[inst.index]).front()
                              : ChooseRandom(task, rng);

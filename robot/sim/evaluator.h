@@ -14,7 +14,6 @@
 #define IOM_ROBOT_SIM_EVALUATOR_H_
 
 #include <map>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -103,16 +102,16 @@ class Evaluator {
   };
   EpisodeOutcome Play(const Task& task, const WorldState& start,
                       const Procedure& k, policy::ProcedureOrigin source,
-                      std::mt19937_64& rng) const;
+                      Rng& rng) const;
   void Record(VariantStats& stats, int index, const EpisodeOutcome& e) const;
-  Procedure ChooseRandom(const Task& task, std::mt19937_64& rng) const;
+  Procedure ChooseRandom(const Task& task, Rng& rng) const;
   void RunOfflineVariant(const Task& task, const std::vector<SimInstance>& world,
                          const std::string& variant, VariantStats& stats);
   void RunIom(const Task& task, const std::vector<SimInstance>& world,
               VariantStats& stats);
   // The encounter loop's options for the IOM variant; its after_recall
   // hook counts recalls and injects wrong procedures from `rng`.
-  robot::RunnerOptions RunnerOptionsFor(std::mt19937_64& rng,
+  robot::RunnerOptions RunnerOptionsFor(Rng& rng,
                                         VariantStats& stats) const;
 
   EvalConfig config_;

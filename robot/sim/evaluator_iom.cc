@@ -45,7 +45,7 @@ class IdentityBook {
 
 }  // namespace
 
-robot::RunnerOptions Evaluator::RunnerOptionsFor(std::mt19937_64& rng,
+robot::RunnerOptions Evaluator::RunnerOptionsFor(Rng& rng,
                                                  VariantStats& stats) const {
   robot::RunnerOptions options;
   options.robot_id = config_.robot_id;
@@ -59,8 +59,7 @@ robot::RunnerOptions Evaluator::RunnerOptionsFor(std::mt19937_64& rng,
     ++stats.recalled;
     // The evaluation's wrong memory: a recalled K replaced by another
     // candidate with probability wrong_rate (docs/evaluation.md).
-    std::uniform_real_distribution<double> unit(0, 1);
-    if (config_.wrong_rate > 0 && unit(rng) < config_.wrong_rate &&
+    if (config_.wrong_rate > 0 && rng.Chance(config_.wrong_rate) &&
         t.procedures().size() > 1) {
       Procedure wrong = r.procedure;
       while (wrong == r.procedure) wrong = ChooseRandom(t, rng);
@@ -78,7 +77,7 @@ void Evaluator::RunIom(const Task& task, const std::vector<SimInstance>& world,
   for (const SimInstance& inst : world) starts.push_back(inst.start);
   for (int e = 0; e < config_.encounters; ++e) {
     for (const SimInstance& inst : world) {
-      std::mt19937_64 rng(MixSeed(config_.seed, inst.index, e, kIomSalt));
+      Rng rng(MixSeed(config_.seed, inst.index, e, kIomSalt));
       SimulatedObject object{
           &task, &inst.appearance,
           RandomView(MixSeed(config_.seed, inst.index, e, kViewSalt),

@@ -15,7 +15,6 @@
 #ifndef IOM_ROBOT_SIM_SIM_ROBOT_H_
 #define IOM_ROBOT_SIM_SIM_ROBOT_H_
 
-#include <random>
 #include <string>
 
 #include "proto/task.h"
@@ -23,6 +22,7 @@
 #include "robot/executor.h"
 #include "robot/sim/render/appearance.h"
 #include "robot/sim/render/render.h"
+#include "robot/sim/render/rng.h"
 
 namespace iom::sim {
 
@@ -34,7 +34,7 @@ struct SimulatedObject {
   ViewConditions view;
   WorldState state;
   double slip_rate = 0;
-  std::mt19937_64* rng = nullptr;  // the encounter's draws, in order
+  Rng* rng = nullptr;  // the encounter's draws, in order
 };
 
 class SimCamera final : public robot::FrameSource {

@@ -7,13 +7,13 @@
 #define IOM_ROBOT_SIM_WORLD_H_
 
 #include <cstdint>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "proto/task.h"
 #include "robot/sim/render/appearance.h"
 #include "robot/sim/render/render.h"
+#include "robot/sim/render/rng.h"
 
 namespace iom::sim {
 
@@ -36,9 +36,8 @@ struct SimInstance {
 
 std::vector<SimInstance> MakeWorld(const Task& task, const WorldConfig& config);
 
-// Deterministic per-(purpose, indices) seeds, so runs are reproducible and
-// variants see the same draws.
-uint64_t MixSeed(uint64_t seed, uint64_t a, uint64_t b = 0, uint64_t c = 0);
+// Seeds are derived per (purpose, indices) with MixSeed (rng.h), so runs
+// are reproducible and variants see the same draws.
 
 // How the object's parts look in `state` (for rendering frames).
 RenderState RenderStateOf(const Task& task, const WorldState& state);
@@ -46,7 +45,7 @@ RenderState RenderStateOf(const Task& task, const WorldState& state);
 // Runs `op` on the true state: it fails by execution noise (a slipped grasp:
 // no change) with probability `slip_rate`, else as the task model says.
 bool ExecuteOp(const Task& task, const std::string& op, WorldState& state,
-               double slip_rate, std::mt19937_64& rng);
+               double slip_rate, Rng& rng);
 
 }  // namespace iom::sim
 

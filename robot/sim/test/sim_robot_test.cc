@@ -47,7 +47,7 @@ TEST_F(SimRobotTest, TheRobotLoopActsOnTheWorldAndPostsTheLeftState) {
   WorldConfig wc;
   wc.instances = 1;
   const SimInstance inst = MakeWorld(task, wc).front();
-  std::mt19937_64 rng(5);
+  Rng rng(5);
   SimulatedObject object{&task, &inst.appearance, RandomView(3, 0.2),
                          inst.start, 0.0, &rng};
   SimCamera camera(&object);

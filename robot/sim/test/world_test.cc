@@ -51,7 +51,7 @@ TEST(WorldTest, LookAlikesAliasEarlierInstances) {
 
 TEST(WorldTest, NoiseMakesOpsFailWithoutChangingState) {
   const Task mw = *BuiltinTask("microwave");
-  std::mt19937_64 rng(1);
+  Rng rng(1);
   WorldState s = mw.hidden_states()[0];  // unlatched
   const WorldState before = s;
   EXPECT_FALSE(ExecuteOp(mw, "open-door", s, 1.0, rng));
@@ -76,6 +76,30 @@ TEST(EvaluatorTest, OfflineVariantsAreDeterministicAndGtIsCheaper) {
   EXPECT_GT(ra.variants.at("GT").RepeatSuccess(), 0.9);
   // GT cannot beat the minimum: one op for a free latch, two for a latched.
   EXPECT_GE(gt, 1.0);
+}
+
+}  // namespace
+}  // namespace iom::sim
+
+namespace iom::sim {
+namespace {
+
+TEST(SeedTest, MixSeedFoldsLeftToRightWithOneMix) {
+  EXPECT_EQ(MixSeed(1, 2, 3), MixSeed(MixSeed(1, 2), 3));
+  EXPECT_EQ(MixSeed(1, 2, 3, 4), MixSeed(MixSeed(MixSeed(1, 2), 3), 4));
+  EXPECT_NE(MixSeed(1, 2), MixSeed(2, 1));
+  // FNV-1a of "a" (the published test vector): the same on every platform.
+  EXPECT_EQ(NameSeed("a"), 0xaf63dc4c8601ec8cULL);
+}
+
+TEST(SeedTest, WeightedDrawsFollowTheWeights) {
+  Rng rng(42);
+  int counts[3] = {0, 0, 0};
+  for (int i = 0; i < 4000; ++i) ++counts[rng.Weighted({0.0, 1.0, 3.0})];
+  EXPECT_EQ(counts[0], 0);  // weight 0: never
+  EXPECT_GT(counts[2], 2 * counts[1]);
+  EXPECT_LT(counts[2], 4 * counts[1]);
+  EXPECT_EQ(rng.Weighted({0.0, 0.0}), 0u);  // nothing to draw
 }
 
 }  // namespace
