@@ -14,13 +14,13 @@
 #define IOM_ROBOT_SIM_EVALUATOR_H_
 
 #include <map>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "iom/client.h"
 #include "policy/sequencer.h"
 #include "proto/task.h"
+#include "robot/encounter_runner.h"
 #include "robot/sim/world.h"
 
 namespace iom::sim {
@@ -80,6 +80,13 @@ struct TaskReport {
   std::optional<double> Recovery() const;
 };
 
+// Salts of the per-(instance, encounter) seeds: each purpose draws its own
+// stream, so the offline variants, the IOM variant's episodes and its views
+// do not share draws (the values are arbitrary; changing one reseeds).
+inline constexpr uint64_t kOfflineSalt = 11;
+inline constexpr uint64_t kIomSalt = 13;
+inline constexpr uint64_t kViewSalt = 17;
+
 class Evaluator {
  public:
   // `client` may be null when only Random and GT are run.
@@ -95,13 +102,17 @@ class Evaluator {
   };
   EpisodeOutcome Play(const Task& task, const WorldState& start,
                       const Procedure& k, policy::ProcedureOrigin source,
-                      std::mt19937_64& rng) const;
+                      Rng& rng) const;
   void Record(VariantStats& stats, int index, const EpisodeOutcome& e) const;
-  Procedure ChooseRandom(const Task& task, std::mt19937_64& rng) const;
+  Procedure ChooseRandom(const Task& task, Rng& rng) const;
   void RunOfflineVariant(const Task& task, const std::vector<SimInstance>& world,
                          const std::string& variant, VariantStats& stats);
   void RunIom(const Task& task, const std::vector<SimInstance>& world,
               VariantStats& stats);
+  // The encounter loop's options for the IOM variant; its after_recall
+  // hook counts recalls and injects wrong procedures from `rng`.
+  robot::RunnerOptions RunnerOptionsFor(Rng& rng,
+                                        VariantStats& stats) const;
 
   EvalConfig config_;
   client::Client* client_;
