@@ -131,7 +131,7 @@ endfunction()
 set(IOM_COMPONENTS
   proto
   server/store server/recog server/vlm server/distill server/jobs
-  server/memory server/mcp server/http server/ui server/api server
+  server/memory server/replies server/mcp server/http server/ui server/api server
   client policy robot robot/sim
   tests bench)
 # -DIOM_ONLY="proto;server/store" builds a subset (while others are mid-edit).

@@ -1,7 +1,3 @@
-# The JSON of the memory's typed replies, shared with server/mcp.
-add_library(iom_api_replies replies.cc)
-target_link_libraries(iom_api_replies PUBLIC iom_memory nlohmann_json::nlohmann_json)
-
 add_library(iom_api routes.cc metrics_bridge.cc mcp_routes.cc inspect_routes.cc)
 target_link_libraries(iom_api PUBLIC iom_http iom_memory iom_metrics iom_store
-                      iom_proto iom_mcp iom_ui iom_api_replies)
+                      iom_proto iom_mcp iom_ui iom_replies)

@@ -6,7 +6,7 @@
 #include "server/api/inspect_routes.h"
 #include "server/api/mcp_routes.h"
 #include "server/api/metrics_bridge.h"
-#include "server/api/replies.h"
+#include "server/replies/reply_json.h"
 
 namespace iom::api {
 namespace {
@@ -123,7 +123,7 @@ void RecallRoutes(http::HttpServer& server, const ApiContext& ctx) {
                  if (!parsed.ok()) return Fail(parsed.status(), req);
                  StatusOr<memory::RecallReply> reply = memory->Recall(*parsed);
         if (!reply.ok()) return Fail(reply.status(), req);
-        return HttpResponse::Json(200, RecallReplyJson(*reply));
+        return HttpResponse::Json(200, replies::RecallReplyJson(*reply));
                });
   server.Route(
       "POST", "/v1/encounters",
@@ -134,7 +134,7 @@ void RecallRoutes(http::HttpServer& server, const ApiContext& ctx) {
         auto reply = memory->PostEncounter(*parsed);
         if (!reply.ok()) return Fail(reply.status(), req);
         HttpResponse res = HttpResponse::Json(reply->created() ? 201 : 200,
-                                              EncounterReplyJson(*reply));
+                                              replies::EncounterReplyJson(*reply));
         res.headers.emplace_back(
             "Location",
             "/v1/encounters/" + std::to_string(reply->encounter_id));

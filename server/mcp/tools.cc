@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "proto/json_util.h"
-#include "server/api/replies.h"
+#include "server/replies/reply_json.h"
 
 namespace iom::mcp {
 namespace {
@@ -72,7 +72,7 @@ StatusOr<json> ToolSet::Recall(const json& args) const {
   IOM_ASSIGN_OR_RETURN(RecallRequest request,
                        ParseRecallRequest(args, limits_));
   IOM_ASSIGN_OR_RETURN(memory::RecallReply reply, memory_->Recall(request));
-  return api::RecallReplyJson(reply);
+  return replies::RecallReplyJson(reply);
 }
 
 StatusOr<json> ToolSet::PostEncounter(const json& args) const {
@@ -82,7 +82,7 @@ StatusOr<json> ToolSet::PostEncounter(const json& args) const {
                        memory_->PostEncounter(request));
   // REST tells a replay by its 200; a tool result has no status, so the
   // body says it (a replay's body already does).
-  json body = api::EncounterReplyJson(reply);
+  json body = replies::EncounterReplyJson(reply);
   body["replayed"] = reply.replayed;
   return body;
 }

@@ -21,5 +21,5 @@ target_link_libraries(iom_memory
 
 iom_test(memory_test
   SOURCES test/procedure_decision_test.cc test/memory_service_test.cc
-  LIBS iom_memory iom_api_replies iom_test_support
+  LIBS iom_memory iom_replies iom_test_support
   LABELS unit)

@@ -1,6 +1,6 @@
 // What the memory's flows answer, as typed values; server/api (and
 // server/mcp beside it) render them as the JSON of docs/api.md
-// (server/api/replies.h).
+// (server/replies/reply_json.h).
 //
 // Thread-safety: value types.
 #ifndef IOM_SERVER_MEMORY_REPLIES_H_

@@ -140,6 +140,31 @@ def scan(root):
     return violations, edges
 
 
+def cycles(edges):
+    """One message per component cycle of the product graph: the folders
+    must stay acyclic (a cycle means neither side can be read, built or
+    replaced alone)."""
+    graph = collections.defaultdict(set)
+    for (a, b) in edges:
+        graph[a].add(b)
+    found, state = [], {}
+
+    def visit(node, path):
+        state[node] = "open"
+        for nxt in sorted(graph[node]):
+            if state.get(nxt) == "open":
+                loop = path[path.index(nxt):] + [nxt]
+                found.append("component cycle: " + " -> ".join(loop))
+            elif nxt not in state:
+                visit(nxt, path + [nxt])
+        state[node] = "done"
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node, [node])
+    return found
+
+
 def mermaid(edges):
     def node(c):
         return c.replace("/", "_")
@@ -181,6 +206,7 @@ def main():
     args = parser.parse_args()
     root = os.path.abspath(args.root)
     violations, edges = scan(root)
+    violations += cycles(edges)
     if args.graph:
         print(mermaid(edges))
     if args.check_doc:

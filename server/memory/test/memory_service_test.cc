@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "proto/catalog.h"
-#include "server/api/replies.h"
+#include "server/replies/reply_json.h"
 #include "tests/support/scenes.h"
 
 namespace iom::memory {
@@ -61,7 +61,7 @@ class MemoryServiceTest : public ::testing::Test {
     r.object_key = key;
     StatusOr<RecallReply> out = service_->Recall(r);
     EXPECT_TRUE(out.ok()) << out.status().ToString();
-    return out.ok() ? api::RecallReplyJson(*out) : json();
+    return out.ok() ? replies::RecallReplyJson(*out) : json();
   }
   json RecallImage(const std::string& task, const std::string& jpeg) {
     RecallRequest r;
@@ -70,7 +70,7 @@ class MemoryServiceTest : public ::testing::Test {
     r.robot_id = "test-robot";
     StatusOr<RecallReply> out = service_->Recall(r);
     EXPECT_TRUE(out.ok()) << out.status().ToString();
-    return out.ok() ? api::RecallReplyJson(*out) : json();
+    return out.ok() ? replies::RecallReplyJson(*out) : json();
   }
   // The reply as the REST API renders it, and whether the post created it.
   struct Posted {
@@ -79,7 +79,7 @@ class MemoryServiceTest : public ::testing::Test {
   };
   StatusOr<Posted> Post(EncounterRequest r) {
     IOM_ASSIGN_OR_RETURN(EncounterReply reply, service_->PostEncounter(r));
-    return Posted{api::EncounterReplyJson(reply), reply.created()};
+    return Posted{replies::EncounterReplyJson(reply), reply.created()};
   }
   EncounterRequest Encounter(const std::string& task, const std::string& key,
                              std::vector<ExecutedOp> ops) {

@@ -1,8 +1,8 @@
-#include "server/api/replies.h"
+#include "server/replies/reply_json.h"
 
 #include "server/memory/views.h"
 
-namespace iom::api {
+namespace iom::replies {
 
 using json = nlohmann::json;
 
@@ -60,4 +60,4 @@ json EncounterReplyJson(const memory::EncounterReply& r) {
   return out;
 }
 
-}  // namespace iom::api
+}  // namespace iom::replies
