@@ -112,7 +112,7 @@ void AddIndexMetrics(metrics::Registry& registry, recog::Recognizer* r,
                             "--max-index-memory-mb in bytes (0: no budget)",
                             [budget] { return static_cast<double>(budget); });
   registry.AddCallbackGauge(
-      "iom_recog_key_views_refused_total",
+      "iom_recog_key_views_refused",
       "Key views refused by the index memory budget since start",
       [r] { return static_cast<double>(r->views_refused()); });
   registry.AddCallbackGauge(

@@ -126,7 +126,7 @@ TEST_F(DaemonIndexTest, BudgetRefusesNewKeyViewsWith507AndCountsThem) {
                 .status,
             200);
   Reply metrics = Send("GET", "/metrics");
-  EXPECT_NE(metrics.raw.find("iom_recog_key_views_refused_total 1"),
+  EXPECT_NE(metrics.raw.find("iom_recog_key_views_refused 1"),
             std::string::npos)
       << metrics.raw.substr(0, 2000);
   EXPECT_NE(metrics.raw.find("iom_recog_index_budget_bytes 1048576"),

@@ -1,7 +1,8 @@
 // The names, types and label sets of a real iomd's /metrics, compared with
 // server/metrics/test/metrics_names.golden: the list taken from the daemon's
-// output before the registry moved onto prometheus-cpp. Dashboards and
-// alerts select by these; a rename or a lost label breaks them silently.
+// output before the registry moved onto prometheus-cpp (plus the recognition
+// index gauges added since). Dashboards and alerts select by these; a rename
+// or a lost label breaks them silently.
 //
 // Set IOM_WRITE_METRICS_GOLDEN=<path> to write the list a daemon renders now
 // (how the golden file was made), instead of comparing.
