@@ -19,7 +19,13 @@ add_library(iom_client ${_iom_client_type}
   src/client.cc
   src/decode.cc
   src/encode.cc
-  src/transport.cc)
+  src/transport.cc
+  # proto's encounter/recall codec (proto/encounter_codec.h, header-only)
+  # encodes with proto's base64, which reports errors as iom::Status: the
+  # two sources are compiled into the client so that its archive (or shared
+  # library) stands alone when installed.
+  ${CMAKE_SOURCE_DIR}/proto/base64.cc
+  ${CMAKE_SOURCE_DIR}/proto/status.cc)
 add_library(iom::client ALIAS iom_client)
 # The shared vocabulary header (proto/procedure.h) as <iom/procedure.h>, so
 # iom/types.h includes only iom/ headers, in the tree and installed.
@@ -77,9 +83,10 @@ endif()
 add_library(iom_iomd_process STATIC test/iomd_process.cc)
 target_link_libraries(iom_iomd_process PUBLIC iom_test_paths)
 
+# Also against proto's parser (iom_proto): the codec round trip.
 iom_test(client_codec_test
   SOURCES test/codec_test.cc
-  LIBS iom_client nlohmann_json::nlohmann_json
+  LIBS iom_client iom_proto nlohmann_json::nlohmann_json
   LABELS unit)
 iom_test(client_retry_test
   SOURCES test/retry_test.cc

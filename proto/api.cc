@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "proto/encounter_codec.h"
 #include "proto/json_util.h"
 
 namespace iom {
@@ -349,13 +350,9 @@ StatusOr<Procedure> ParseProcedureOverride(const json& body,
 }
 
 json EncounterBodyJson(const EncounterRequest& r) {
-  json ops = json::array();
-  for (const ExecutedOp& op : r.operations) {
-    ops.push_back({{"op", op.op}, {"outcome", OutcomeName(op.outcome)}});
-  }
   json out = {{"task", r.task},
               {"robot_id", r.robot_id},
-              {"operations", ops},
+              {"operations", codec::OperationsJson(r.operations)},
               {"success", r.success},
               {"frame_count", r.frames.size()}};
   if (!r.actions.empty()) out["actions"] = r.actions;
@@ -384,10 +381,8 @@ StatusOr<StoredEncounter> ParseStoredEncounter(std::string_view stored) {
   if (!body.is_object()) return FailedPrecondition("stored body unreadable");
   StoredEncounter out;
   try {
-    for (const json& op : body.value("operations", json::array())) {
-      out.operations.push_back(
-          {op.value("op", ""), ParseOutcome(op.value("outcome", "unknown"))
-                                   .value_or(Outcome::kUnknown)});
+    if (auto it = body.find("operations"); it != body.end()) {
+      out.operations = codec::DecodeOperations(*it);
     }
     if (body.contains("actions")) {
       out.actions = body["actions"].get<std::vector<std::vector<double>>>();

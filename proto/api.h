@@ -81,8 +81,12 @@ StatusOr<RegionImage> ParseRegionImage(const nlohmann::json& value,
 StatusOr<FrameRegion> ParseRegion(const nlohmann::json& value,
                                   const std::string& field,
                                   const RequestLimits& limits);
-// A region as stored with an encounter (the mask base64-encoded), and back.
+// A region as sent and as stored with an encounter (the mask
+// base64-encoded); ParseRegion's inverse.
 nlohmann::json RegionJson(const FrameRegion& region);
+// One frame of a recall's `images`, as sent; for codec::EncodeRecall
+// (proto/encounter_codec.h).
+nlohmann::json RecallFrameJson(const RegionImage& frame);
 
 StatusOr<RecallRequest> ParseRecallRequest(const nlohmann::json& body,
                                            const RequestLimits& limits);

@@ -4,6 +4,7 @@
 
 #include "proto/api.h"
 #include "proto/base64.h"
+#include "proto/encounter_codec.h"
 #include "proto/json_util.h"
 
 namespace iom {
@@ -144,6 +145,10 @@ json RegionJson(const FrameRegion& region) {
               {"height", region.box->height}}}};
   }
   return {{"mask", {{"data", Base64Encode(region.mask_png)}}}};
+}
+
+json RecallFrameJson(const RegionImage& frame) {
+  return codec::ImageJson(frame.bytes, frame.region);
 }
 
 }  // namespace iom

@@ -6,8 +6,10 @@
 // and the daemon answers a repeated key with the first post's result.
 //
 // Layout of the directory:
-//   <key>.encounter.json   one pending encounter (the request, images
-//                          base64-encoded), mode 0600
+//   <key>.encounter.json   one pending encounter, mode 0600:
+//                          {"format": "iom-robot-spool/2", "request":
+//                          <the POST /v1/encounters body>} by proto's
+//                          codec (spool_codec.cc); /1 files still load
 //   rejected/              encounters the daemon refused for good (400,
 //                          409, 413, 415, 422) with a .reason.txt each;
 //                          kept for a human, never re-sent

@@ -10,20 +10,33 @@
 #ifndef IOM_CLIENT_SRC_CODEC_H_
 #define IOM_CLIENT_SRC_CODEC_H_
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
 #include "iom/status.h"
+#include "proto/base64.h"
 #include "iom/types.h"
+
+namespace iom::client {
+
+// The hooks of proto's codec (proto/encounter_codec.h) for the client's
+// types, found by argument-dependent lookup.
+nlohmann::json RegionJson(const Region& region);
+nlohmann::json RecallFrameJson(const RecallFrame& frame);
+
+}  // namespace iom::client
 
 namespace iom::client::internal {
 
-// Standard base64 with padding (RFC 4648 §4), what iomd decodes.
-std::string Base64Encode(std::string_view bytes);
+// Standard base64 with padding (RFC 4648 §4), what iomd decodes: proto's
+// (compiled into the client library, client/CMakeLists.txt).
+using ::iom::Base64Encode;
 // Percent-encodes everything but RFC 3986 unreserved characters, for a
 // path segment or query value.
 std::string PercentEncode(std::string_view text);
 
+// By proto's codec (proto/encounter_codec.h), as iomd parses them.
 std::string EncodeRecallRequest(const RecallRequest& request);
 // `idempotency_key` is the key to send (the request's or a generated one).
 std::string EncodeEncounterRequest(const EncounterRequest& request,

@@ -1,7 +1,9 @@
-// Answer decoding: the daemon's JSON bodies (docs/api.md) to client structs.
+// Answer decoding: the daemon's JSON bodies (docs/api.md) to client structs;
+// an encounter's operations by proto's codec (proto/encounter_codec.h).
 #include <nlohmann/json.hpp>
 
 #include "client/src/codec.h"
+#include "proto/encounter_codec.h"
 
 namespace iom::client::internal {
 namespace {
@@ -41,20 +43,6 @@ std::string String(const json& j, const char* key) {
 bool Bool(const json& j, const char* key) {
   auto it = j.find(key);
   return it != j.end() && !it->is_null() && it->get<bool>();
-}
-
-// Lenient: an outcome name this client does not know reads as unknown.
-Outcome OutcomeOrUnknown(const std::string& name) {
-  return ParseOutcome(name).value_or(Outcome::kUnknown);
-}
-
-std::vector<ExecutedOp> Operations(const json& j) {
-  std::vector<ExecutedOp> ops;
-  for (const json& step : Member(j, "operations")) {
-    ops.push_back({step.at("op").get<std::string>(),
-                   OutcomeOrUnknown(String(step, "outcome"))});
-  }
-  return ops;
 }
 
 // Parses `body` as a JSON object and fills a T with `fill`; a missing or
@@ -162,7 +150,7 @@ Result<Encounter> DecodeEncounter(const std::string& body) {
     e.robot_id = String(j, "robot_id");
     e.recall_id = OptInt(j, "recall_id");
     e.instance_id = OptInt(j, "instance_id");
-    e.operations = Operations(j);
+    e.operations = codec::DecodeOperations(Member(j, "operations"));
     e.success = Bool(j, "success");
     e.conditioned_on = OptProcedure(j, "conditioned_on");
     e.frame_count = OptInt(j, "frame_count").value_or(0);

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "client/src/transport.h"
+#include "proto/api.h"
+#include "proto/encounter_codec.h"
 
 namespace iom::client::internal {
 namespace {
@@ -62,6 +64,86 @@ TEST(Encode, RecallOmitsAbsentImage) {
   EXPECT_FALSE(body.contains("image"));
   EXPECT_FALSE(body.contains("robot_id"));
   EXPECT_EQ(body["object_key"], "k");
+}
+
+// A request with every field, regions and QR mode included.
+EncounterRequest FullEncounter() {
+  EncounterRequest r;
+  r.task = "microwave";
+  r.robot_id = "r1";
+  r.recall_id = 4;
+  r.instance_id = 9;
+  r.object_key = "tag";
+  r.first_frame = "foo";
+  Region box;
+  box.box = Region::Box{1.5, 2, 30.25, 40};
+  r.first_frame_region = box;
+  r.frames = {"fo", "f"};
+  Region mask;
+  mask.mask_png = std::string("\x89PNG\r\n\x1a\n", 8);
+  r.frame_regions = {std::nullopt, mask};
+  r.operations = {{"open-door", Outcome::kFailed},
+                  {"release-latch", Outcome::kSucceeded}};
+  r.actions = {{0.5, 1}};
+  r.success = true;
+  r.conditioned_on = Procedure{"open-door"};
+  r.qr = QrMode::kAlways;
+  return r;
+}
+
+RecallRequest FullRecall() {
+  const EncounterRequest e = FullEncounter();
+  RecallRequest q;
+  q.task = "door";
+  q.image = "foo";
+  q.region = e.first_frame_region;
+  q.images = {RecallFrame{"fo", e.frame_regions[1]},
+              RecallFrame{"f", std::nullopt}};
+  q.robot_id = "r1";
+  q.object_key = "tag";
+  q.qr = QrMode::kNever;
+  return q;
+}
+
+// The bytes the client's own encoder wrote before it used proto's codec
+// (main at commit 226931d, for FullEncounter and FullRecall).
+TEST(Encode, WireBytesAsBeforeTheSharedCodec) {
+  EXPECT_EQ(
+      EncodeEncounterRequest(FullEncounter(), "k-1"),
+      R"({"actions":[[0.5,1.0]],"conditioned_on":["open-door"],)"
+      R"("first_frame":{"data":"Zm9v","region":{"box":{"height":40.0,)"
+      R"("width":30.25,"x":1.5,"y":2.0}}},"frames":[{"data":"Zm8="},)"
+      R"({"data":"Zg==","region":{"mask":{"data":"iVBORw0KGgo="}}}],)"
+      R"("idempotency_key":"k-1","instance_id":9,"object_key":"tag",)"
+      R"("operations":[{"op":"open-door","outcome":"failed"},)"
+      R"({"op":"release-latch","outcome":"succeeded"}],"qr":"always",)"
+      R"("recall_id":4,"robot_id":"r1","success":true,"task":"microwave"})");
+  EXPECT_EQ(
+      EncodeRecallRequest(FullRecall()),
+      R"({"image":{"data":"Zm9v","region":{"box":{"height":40.0,)"
+      R"("width":30.25,"x":1.5,"y":2.0}}},"images":[{"data":"Zm8=",)"
+      R"("region":{"mask":{"data":"iVBORw0KGgo="}}},{"data":"Zg=="}],)"
+      R"("object_key":"tag","qr":"never","robot_id":"r1","task":"door"})");
+}
+
+// Client encode, iomd's parse, proto's encode: the same body. Boxes in
+// whole pixels here, which the daemon keeps as they are.
+TEST(Encode, RoundTripsThroughTheDaemonsParser) {
+  EncounterRequest e = FullEncounter();
+  e.first_frame_region->box = Region::Box{1, 2, 30, 40};
+  const json sent = json::parse(EncodeEncounterRequest(e, "k-1"));
+  StatusOr<::iom::EncounterRequest> parsed =
+      ParseEncounterRequest(sent, RequestLimits{});
+  ASSERT_TRUE(parsed.ok()) << parsed.status().ToString();
+  EXPECT_EQ(codec::EncodeEncounter(*parsed, parsed->idempotency_key), sent);
+
+  RecallRequest q = FullRecall();
+  q.region->box = Region::Box{1, 2, 30, 40};
+  const json recall = json::parse(EncodeRecallRequest(q));
+  StatusOr<::iom::RecallRequest> parsed_recall =
+      ParseRecallRequest(recall, RequestLimits{});
+  ASSERT_TRUE(parsed_recall.ok()) << parsed_recall.status().ToString();
+  EXPECT_EQ(codec::EncodeRecall(*parsed_recall), recall);
 }
 
 TEST(Decode, RecallHitFromARealAnswer) {

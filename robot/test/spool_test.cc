@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "robot/test/robot_fixture.h"
 
@@ -116,6 +117,75 @@ TEST_F(RobotSpoolTest, MalformedFilesDoNotDecode) {
                    R"({"format": "iom-robot-spool/1", "request": {"task": "m",
                    "operations": [], "success": true, "first_frame": "@@"}})")
                    .ok());
+}
+
+// Spool files written before the codec was shared (iom-robot-spool/1):
+// the text of main's Spool::Encode (commit 226931d) for Sample() and for a
+// request without frames. A robot upgraded with encounters still spooled
+// must post them.
+constexpr char kV1Sample[] =
+    R"({"format":"iom-robot-spool/1","request":{"actions":[[0.5,-1.0]],)"
+    R"("conditioned_on":["open-door"],"first_frame":"/9j/ACBiaW5hcnkgAQ==",)"
+    R"("frames":["ZnJhbWUtYQ==","AP8="],)"
+    R"("idempotency_key":"r7-20260101T000000Z-1","object_key":"tag-9",)"
+    R"("operations":[{"op":"open-door","outcome":"failed"},)"
+    R"({"op":"release-latch","outcome":"unknown"},)"
+    R"({"op":"open-door","outcome":"succeeded"}],"recall_id":41,)"
+    R"("robot_id":"r7","success":true,"task":"microwave"}})";
+constexpr char kV1Minimal[] =
+    R"({"format":"iom-robot-spool/1","request":{"actions":[],)"
+    R"("first_frame":"","frames":[],"idempotency_key":"k-min",)"
+    R"("instance_id":3,"operations":[],"robot_id":"","success":false,)"
+    R"("task":"microwave"}})";
+
+TEST_F(RobotSpoolTest, LoadsFilesOfTheFirstFormat) {
+  auto spool = Spool::Open(Path("spool"));
+  ASSERT_TRUE(spool.ok());
+  testing::WriteFile(Path("spool/r7-20260101T000000Z-1.encounter.json"),
+                     kV1Sample);
+  testing::WriteFile(Path("spool/k-min.encounter.json"), kV1Minimal);
+  EXPECT_EQ((*spool)->Pending()->size(), 2u);
+  auto sample = (*spool)->Get("r7-20260101T000000Z-1");
+  ASSERT_TRUE(sample.ok()) << sample.status().ToString();
+  ExpectSame(Sample("r7-20260101T000000Z-1"), *sample);
+  auto minimal = (*spool)->Get("k-min");
+  ASSERT_TRUE(minimal.ok()) << minimal.status().ToString();
+  client::EncounterRequest expected;
+  expected.task = "microwave";
+  expected.instance_id = 3;
+  expected.idempotency_key = "k-min";
+  ExpectSame(expected, *minimal);
+  EXPECT_FALSE(minimal->qr);
+  EXPECT_FALSE(minimal->first_frame_region);
+  EXPECT_TRUE(minimal->frame_regions.empty());
+}
+
+TEST_F(RobotSpoolTest, KeepsRegionsAndQrModeInTheWireBody) {
+  client::EncounterRequest sent = Sample("k-regions");
+  client::Region box;
+  box.box = client::Region::Box{1, 2, 30, 40};
+  sent.first_frame_region = box;
+  client::Region mask;
+  mask.mask_png = std::string("\x89PNG\r\n\x1a\n mask", 13);
+  sent.frame_regions = {std::nullopt, mask};
+  sent.qr = client::QrMode::kNever;
+  const std::string text = Spool::Encode(sent);
+  const nlohmann::json doc = nlohmann::json::parse(text);
+  EXPECT_EQ(doc["format"], "iom-robot-spool/2");
+  EXPECT_EQ(doc["request"]["first_frame"]["data"], "/9j/ACBiaW5hcnkgAQ==");
+  EXPECT_EQ(doc["request"]["first_frame"]["region"]["box"]["width"], 30);
+  EXPECT_EQ(doc["request"]["qr"], "never");
+  auto back = Spool::Decode(text);
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  ExpectSame(sent, *back);
+  ASSERT_TRUE(back->first_frame_region && back->first_frame_region->box);
+  EXPECT_EQ(back->first_frame_region->box->x, 1);
+  EXPECT_EQ(back->first_frame_region->box->height, 40);
+  ASSERT_EQ(back->frame_regions.size(), 2u);
+  EXPECT_FALSE(back->frame_regions[0]);
+  ASSERT_TRUE(back->frame_regions[1]);
+  EXPECT_EQ(back->frame_regions[1]->mask_png, mask.mask_png);
+  EXPECT_EQ(back->qr, client::QrMode::kNever);
 }
 
 TEST(RobotSpoolClassifyTest, OnlyRefusalsAreRejected) {
