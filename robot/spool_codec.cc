@@ -38,10 +38,10 @@ std::optional<client::Region> ClientRegion(
   if (!region) return std::nullopt;
   client::Region out;
   if (region->box) {
-    out.box = client::Region::Box{
-        static_cast<double>(region->box->x), static_cast<double>(region->box->y),
-        static_cast<double>(region->box->width),
-        static_cast<double>(region->box->height)};
+    out.box = client::Region::Box{static_cast<double>(region->box->x),
+                                  static_cast<double>(region->box->y),
+                                  static_cast<double>(region->box->width),
+                                  static_cast<double>(region->box->height)};
   }
   out.mask_png = region->mask_png;
   return out;

@@ -1,6 +1,8 @@
 // The client's JSON codec: request structs to wire JSON, answer bodies to
-// result structs (the shapes of docs/api.md). The only place the client
-// library uses nlohmann::json.
+// result structs (the shapes of docs/api.md). Recall and encounter bodies
+// are encoded by proto's codec (proto/encounter_codec.h), the one iomd's
+// parser is the inverse of. With it, the only place the client library
+// uses nlohmann::json (never in its public headers).
 //
 // Decoding is lenient about fields the daemon may add and strict about the
 // ones a result needs: a missing or mistyped required field gives an
@@ -15,8 +17,8 @@
 #include <string_view>
 
 #include "iom/status.h"
-#include "proto/base64.h"
 #include "iom/types.h"
+#include "proto/base64.h"
 
 namespace iom::client {
 

@@ -1,11 +1,10 @@
 // Request encoding: client structs to the JSON bodies of docs/api.md, by
 // proto's one encounter/recall codec (proto/encounter_codec.h).
-#include "proto/encounter_codec.h"
-
 #include <cctype>
 #include <nlohmann/json.hpp>
 
 #include "client/src/codec.h"
+#include "proto/encounter_codec.h"
 
 namespace iom::client {
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "proto/base64.h"
+#include "proto/encounter_codec.h"
 #include "proto/json_util.h"
 
 namespace iom {
@@ -255,6 +256,26 @@ TEST(ApiTest, StoredEncounterReadsBackWhatTheBodyKeeps) {
   EXPECT_EQ(back->conditioned_on, req->conditioned_on);
   EXPECT_EQ(ParseStoredEncounter("not json").status().code(),
             StatusCode::kFailedPrecondition);
+}
+
+// The operations of a body the daemon wrote, as the distill job and the
+// client read them: lenient about outcomes a newer daemon may name.
+TEST(ApiTest, StoredOperationsReadUnknownOutcomesAsUnknown) {
+  const json ops = json::parse(
+      R"([{"op":"a","outcome":"failed"},{"op":"b","outcome":"partly"},)"
+      R"({"op":"c"},{"op":"d","outcome":null}])");
+  EXPECT_EQ(codec::DecodeOperations(ops),
+            (std::vector<ExecutedOp>{{"a", Outcome::kFailed},
+                                     {"b", Outcome::kUnknown},
+                                     {"c", Outcome::kUnknown},
+                                     {"d", Outcome::kUnknown}}));
+  EXPECT_TRUE(codec::DecodeOperations(json()).empty());
+  EXPECT_THROW(
+      codec::DecodeOperations(json::parse(R"([{"outcome":"failed"}])")),
+      json::exception);
+  EXPECT_EQ(
+      ParseStoredEncounter(R"({"operations":[{"outcome":1}]})").status().code(),
+      StatusCode::kFailedPrecondition);
 }
 
 TEST(ApiTest, BadRegionsNameTheField) {
