@@ -38,8 +38,10 @@ target_include_directories(iom_client PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(iom_client PUBLIC cxx_std_20)
 # nlohmann_json is header-only and private: consumers never need it.
+# OpenSSL's libcrypto: proto/base64.cc codes with EVP_EncodeBlock/DecodeBlock.
+find_package(OpenSSL REQUIRED)
 target_link_libraries(iom_client PRIVATE PkgConfig::HTTPLIB Threads::Threads
-  $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  OpenSSL::Crypto $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 set_target_properties(iom_client PROPERTIES EXPORT_NAME client
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
