@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "proto/json_util.h"
+#include "server/replies/view_json.h"
 #include "server/ui/ui_assets.h"
 
 namespace iom::api {
@@ -20,9 +21,12 @@ HttpResponse Fail(const Status& status, const HttpRequest& req) {
   return HttpResponse::Error(status, req.request_id);
 }
 
-HttpResponse Answer(const StatusOr<json>& result, const HttpRequest& req) {
+// A memory query's answer rendered by its server/replies function.
+template <typename T, typename Render>
+HttpResponse Answer(const StatusOr<T>& result, Render render,
+                    const HttpRequest& req) {
   if (!result.ok()) return Fail(result.status(), req);
-  return HttpResponse::Json(200, *result);
+  return HttpResponse::Json(200, render(*result));
 }
 
 HttpResponse Jpeg(StatusOr<std::string> jpeg, const HttpRequest& req) {
@@ -100,13 +104,15 @@ void InstanceEditRoutes(http::HttpServer& server, memory::MemoryService* m) {
                  if (!id.ok()) return Fail(id.status(), req);
                  auto label = ParseLabelPatch(req);
                  if (!label.ok()) return Fail(label.status(), req);
-                 return Answer(m->SetLabel(*id, *label), req);
+                 return Answer(m->SetLabel(*id, *label),
+                               replies::InstanceViewJson, req);
                });
   server.Route("GET", "/v1/instances/{id}/key_views", {.heavy = false},
                [m](const HttpRequest& req) {
                  StatusOr<int64_t> id = PathParamId(req, "id");
                  if (!id.ok()) return Fail(id.status(), req);
-                 return Answer(m->ListKeyViews(*id), req);
+                 return Answer(m->ListKeyViews(*id), replies::KeyViewPageJson,
+                               req);
                });
   server.Route("GET", "/v1/instances/{id}/key_views/{view}/image",
                {.heavy = false}, [m](const HttpRequest& req) {
@@ -138,13 +144,13 @@ void RecallLogRoutes(http::HttpServer& server, memory::MemoryService* m) {
         }
         return Answer(
             m->ListRecalls(hit, instance, *limit, req.query_param("cursor")),
-            req);
+            replies::RecallPageJson, req);
       });
   server.Route("GET", "/v1/recalls/{id}", {.heavy = false},
                [m](const HttpRequest& req) {
                  StatusOr<int64_t> id = PathParamId(req, "id");
                  if (!id.ok()) return Fail(id.status(), req);
-                 return Answer(m->GetRecall(*id), req);
+                 return Answer(m->GetRecall(*id), replies::RecallLogJson, req);
                });
 }
 
@@ -157,10 +163,11 @@ void RegisterInspectRoutes(http::HttpServer& server, const ApiContext& ctx) {
   auto ready = ctx.ready;
   server.Route("GET", "/v1/overview", {.heavy = false},
                [memory, ready](const HttpRequest& req) {
-                 StatusOr<json> out = memory->Overview();
+                 StatusOr<memory::DaemonOverview> out = memory->Overview();
                  if (!out.ok()) return Fail(out.status(), req);
-                 (*out)["ready"] = ready ? ready() : false;
-                 return HttpResponse::Json(200, *out);
+                 json body = replies::OverviewJson(*out);
+                 body["ready"] = ready ? ready() : false;
+                 return HttpResponse::Json(200, body);
                });
   ui::RegisterUiRoutes(server);
 }

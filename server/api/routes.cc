@@ -7,6 +7,7 @@
 #include "server/api/mcp_routes.h"
 #include "server/api/metrics_bridge.h"
 #include "server/replies/reply_json.h"
+#include "server/replies/view_json.h"
 
 namespace iom::api {
 namespace {
@@ -21,10 +22,31 @@ HttpResponse Fail(const Status& status, const HttpRequest& req) {
   return HttpResponse::Error(status, req.request_id);
 }
 
-HttpResponse Answer(const StatusOr<json>& result, const HttpRequest& req,
-                    int status = 200) {
+// A memory query's answer rendered by its server/replies function.
+template <typename T, typename Render>
+HttpResponse Answer(const StatusOr<T>& result, Render render,
+                    const HttpRequest& req) {
   if (!result.ok()) return Fail(result.status(), req);
-  return HttpResponse::Json(status, *result);
+  return HttpResponse::Json(200, render(*result));
+}
+
+json TaskBody(const std::shared_ptr<const Task>& task) {
+  return replies::TaskJson(*task);
+}
+
+// PUT /v1/tasks/{name}: the body parsed by proto's task parser; a body
+// without a name takes the path's, one naming another task is refused.
+StatusOr<Task> ParseTaskBody(const std::string& name, json body) {
+  if (body.is_object() && body.contains("name") && body["name"] != name) {
+    if (!body["name"].is_string()) {
+      return InvalidArgument("name: expected a string");
+    }
+    return Unprocessable("name: body names '" +
+                         body["name"].get<std::string>() +
+                         "' but the path names '" + name + "'");
+  }
+  if (body.is_object() && !body.contains("name")) body["name"] = name;
+  return Task::FromJson(body);
 }
 
 StatusOr<int64_t> PathId(const HttpRequest& req) {
@@ -144,7 +166,8 @@ void RecallRoutes(http::HttpServer& server, const ApiContext& ctx) {
                [memory](const HttpRequest& req) {
                  StatusOr<int64_t> id = PathId(req);
                  if (!id.ok()) return Fail(id.status(), req);
-                 return Answer(memory->GetEncounter(*id), req);
+                 return Answer(memory->GetEncounter(*id),
+                               replies::EncounterViewJson, req);
                });
 }
 
@@ -159,13 +182,14 @@ void InstanceRoutes(http::HttpServer& server, const ApiContext& ctx) {
                      memory->SearchInstances(req.query_param("task"),
                                              req.query_param("label"), limit,
                                              req.query_param("cursor")),
-                     req);
+                     replies::InstanceListJson, req);
                });
   server.Route("GET", "/v1/instances/{id}", {.heavy = false},
                [memory](const HttpRequest& req) {
                  StatusOr<int64_t> id = PathId(req);
                  if (!id.ok()) return Fail(id.status(), req);
-                 return Answer(memory->GetInstance(*id), req);
+                 return Answer(memory->GetInstance(*id),
+                               replies::InstanceViewJson, req);
                });
   server.Route("GET", "/v1/instances/{id}/image", {.heavy = false},
                [memory](const HttpRequest& req) {
@@ -183,7 +207,7 @@ void InstanceRoutes(http::HttpServer& server, const ApiContext& ctx) {
                  StatusOr<int64_t> id = PathId(req);
                  if (!id.ok()) return Fail(id.status(), req);
                  return Answer(memory->GetHistory(*id, req.query_param("task")),
-                               req);
+                               replies::HistoryPageJson, req);
                });
   server.Route("PUT", "/v1/instances/{id}/procedures/{task}",
                {.scope = Scope::kWrite, .max_body_bytes = 64 << 10},
@@ -197,7 +221,7 @@ void InstanceRoutes(http::HttpServer& server, const ApiContext& ctx) {
                  if (!procedure.ok()) return Fail(procedure.status(), req);
                  return Answer(memory->OverrideProcedure(
                                    *id, req.path_params.at("task"), *procedure),
-                               req);
+                               replies::ProcedureJson, req);
                });
   server.Route("DELETE", "/v1/instances/{id}", {.scope = Scope::kAdmin},
                [memory](const HttpRequest& req) {
@@ -216,20 +240,24 @@ void TaskRoutes(http::HttpServer& server, const ApiContext& ctx) {
   memory::MemoryService* memory = ctx.memory;
   server.Route("GET", "/v1/tasks", {.heavy = false},
                [memory](const HttpRequest&) {
-                 return HttpResponse::Json(200, memory->ListTasks());
+                 return HttpResponse::Json(
+                     200, replies::TaskListJson(memory->ListTasks()));
                });
   server.Route("GET", "/v1/tasks/{name}", {.heavy = false},
                [memory](const HttpRequest& req) {
                  return Answer(memory->GetTask(req.path_params.at("name")),
-                               req);
+                               TaskBody, req);
                });
   server.Route("PUT", "/v1/tasks/{name}",
                {.scope = Scope::kAdmin, .max_body_bytes = 1 << 20},
                [memory](const HttpRequest& req) {
                  StatusOr<json> body = JsonBody(req);
                  if (!body.ok()) return Fail(body.status(), req);
-                 return Answer(
-                     memory->PutTask(req.path_params.at("name"), *body), req);
+                 const std::string& name = req.path_params.at("name");
+                 StatusOr<Task> task = ParseTaskBody(name, std::move(*body));
+                 if (!task.ok()) return Fail(task.status(), req);
+                 return Answer(memory->PutTask(name, std::move(*task)),
+                               TaskBody, req);
                });
 }
 

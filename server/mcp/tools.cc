@@ -4,6 +4,7 @@
 
 #include "proto/json_util.h"
 #include "server/replies/reply_json.h"
+#include "server/replies/view_json.h"
 
 namespace iom::mcp {
 namespace {
@@ -92,7 +93,8 @@ StatusOr<json> ToolSet::GetInstance(const json& args) const {
   IOM_ASSIGN_OR_RETURN(std::optional<int64_t> id,
                        OptionalId(args, "instance_id"));
   if (!id) return InvalidArgument("instance_id: required");
-  return memory_->GetInstance(*id);
+  IOM_ASSIGN_OR_RETURN(memory::InstanceView view, memory_->GetInstance(*id));
+  return replies::InstanceViewJson(view);
 }
 
 StatusOr<json> ToolSet::ListInstances(const json& args) const {
@@ -109,12 +111,14 @@ StatusOr<json> ToolSet::ListInstances(const json& args) const {
     }
     limit = it->get<int>();
   }
-  return memory_->ListInstances(task, limit, cursor);
+  IOM_ASSIGN_OR_RETURN(memory::InstanceList page,
+                       memory_->ListInstances(task, limit, cursor));
+  return replies::InstanceListJson(page);
 }
 
 StatusOr<json> ToolSet::ListTasks(const json& args) const {
   IOM_RETURN_IF_ERROR(CheckFields(args, {}, "arguments"));
-  return memory_->ListTasks();
+  return replies::TaskListJson(memory_->ListTasks());
 }
 
 }  // namespace iom::mcp

@@ -11,7 +11,6 @@ add_library(iom_memory
   procedure_decision.cc
   instance_state.cc
   task_catalog.cc
-  views.cc
   inspect.cc
   recall_log.cc
 )

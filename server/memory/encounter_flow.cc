@@ -4,11 +4,8 @@
 
 #include "server/memory/frames.h"
 #include "server/memory/instance_state.h"
-#include "server/memory/views.h"
 
 namespace iom::memory {
-
-using json = nlohmann::json;
 
 StatusOr<EncounterReply> EncounterFlow::Run() {
   IOM_RETURN_IF_ERROR(Validate());

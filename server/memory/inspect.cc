@@ -5,54 +5,52 @@
 #include <algorithm>
 
 #include "server/memory/memory_service.h"
-#include "server/memory/recall_log.h"
-#include "server/memory/views.h"
 #include "server/vlm/client.h"
 
 namespace iom::memory {
 
-using json = nlohmann::json;
-
 namespace {
 
-json VlmJson(const vlm::VlmClient* client) {
-  if (!client) return {{"configured", false}};
+VlmOverview VlmState(const vlm::VlmClient* client) {
+  VlmOverview out;
+  if (!client) return out;
   const vlm::ClientStats s = client->Stats();
-  json failures = json::object();
+  out.configured = true;
+  out.model = client->config().model;
+  out.breaker = vlm::BreakerStateName(s.breaker_state);
+  out.breaker_opened = s.breaker_opened;
+  out.calls = s.calls;
+  out.successes = s.successes;
+  out.attempts = s.attempts;
+  out.retries = s.retries;
+  out.in_flight = s.in_flight;
+  out.waiting = s.waiting;
   for (size_t i = 0; i < vlm::kFailureKindCount; ++i) {
-    failures[std::string(vlm::FailureKindName(
+    out.failures[std::string(vlm::FailureKindName(
         static_cast<vlm::FailureKind>(i)))] = s.failures[i];
   }
-  return {{"configured", true},
-          {"model", client->config().model},
-          {"breaker", vlm::BreakerStateName(s.breaker_state)},
-          {"breaker_opened", s.breaker_opened},
-          {"calls", s.calls},
-          {"successes", s.successes},
-          {"attempts", s.attempts},
-          {"retries", s.retries},
-          {"in_flight", s.in_flight},
-          {"waiting", s.waiting},
-          {"failures", failures}};
+  return out;
 }
 
-json CountersJson(const MemoryStats& s) {
-  return {{"recall_hits", s.recall_hits.load()},
-          {"recall_misses", s.recall_misses.load()},
-          {"recall_vlm_fallbacks", s.recall_vlm_fallbacks.load()},
-          {"encounters", s.encounters.load()},
-          {"instances_created", s.instances_created.load()},
-          {"key_views_added", s.key_views_added.load()},
-          {"distill_done", s.distill_done.load()},
-          {"distill_pending", s.distill_pending.load()},
-          {"distill_failed", s.distill_failed.load()},
-          {"self_corrections", s.self_corrections.load()},
-          {"ambiguous_marked", s.ambiguous_marked.load()}};
+CounterSnapshot Counters(const MemoryStats& s) {
+  CounterSnapshot out;
+  out.recall_hits = s.recall_hits.load();
+  out.recall_misses = s.recall_misses.load();
+  out.recall_vlm_fallbacks = s.recall_vlm_fallbacks.load();
+  out.encounters = s.encounters.load();
+  out.instances_created = s.instances_created.load();
+  out.key_views_added = s.key_views_added.load();
+  out.distill_done = s.distill_done.load();
+  out.distill_pending = s.distill_pending.load();
+  out.distill_failed = s.distill_failed.load();
+  out.self_corrections = s.self_corrections.load();
+  out.ambiguous_marked = s.ambiguous_marked.load();
+  return out;
 }
 
 }  // namespace
 
-StatusOr<json> MemoryService::SetLabel(
+StatusOr<InstanceView> MemoryService::SetLabel(
     int64_t id, const std::optional<std::string>& label) {
   IOM_RETURN_IF_ERROR(store_->Write(
       [&](store::WriteTxn& txn) { return txn.SetInstanceLabel(id, label); }));
@@ -60,24 +58,15 @@ StatusOr<json> MemoryService::SetLabel(
   return GetInstance(id);
 }
 
-StatusOr<json> MemoryService::ListKeyViews(int64_t id) {
-  json data = json::array();
+StatusOr<KeyViewPage> MemoryService::ListKeyViews(int64_t id) {
+  KeyViewPage out;
+  out.instance_id = id;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
     IOM_RETURN_IF_ERROR(txn.GetInstance(id).status());
-    IOM_ASSIGN_OR_RETURN(std::vector<store::KeyViewRecord> views,
-                         txn.ListKeyViews(id));
-    auto opt = [](const std::optional<int64_t>& v) {
-      return v ? json(*v) : json(nullptr);
-    };
-    for (const store::KeyViewRecord& v : views) {
-      data.push_back({{"key_view_id", v.id},
-                      {"encounter_id", opt(v.encounter_id)},
-                      {"frame_index", opt(v.frame_index)},
-                      {"created_at", IsoTime(v.created_at)}});
-    }
+    IOM_ASSIGN_OR_RETURN(out.data, txn.ListKeyViews(id));
     return Status::Ok();
   }));
-  return json{{"instance_id", id}, {"data", data}};
+  return out;
 }
 
 StatusOr<std::string> MemoryService::GetKeyViewImage(int64_t id,
@@ -100,7 +89,7 @@ StatusOr<std::string> MemoryService::GetKeyViewImage(int64_t id,
   return jpeg;
 }
 
-StatusOr<json> MemoryService::ListRecalls(
+StatusOr<store::RecallPage> MemoryService::ListRecalls(
     std::optional<bool> hit, std::optional<int64_t> instance_id, int limit,
     const std::optional<std::string>& cursor) {
   store::RecallQuery query;
@@ -115,50 +104,41 @@ StatusOr<json> MemoryService::ListRecalls(
     }
     query.before_id = before;
   }
-  json data = json::array();
-  std::optional<int64_t> next;
+  store::RecallPage out;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(store::RecallPage page, txn.ListRecalls(query));
-    for (const store::RecallLogEntry& e : page.recalls) {
-      data.push_back(RecallLogJson(e));
-    }
-    next = page.next_cursor;
-    return Status::Ok();
-  }));
-  return json{
-      {"data", data},
-      {"next_cursor", next ? json(std::to_string(*next)) : json(nullptr)}};
-}
-
-StatusOr<json> MemoryService::GetRecall(int64_t id) {
-  json out;
-  IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(store::RecallLogEntry e, txn.GetRecallLogEntry(id));
-    out = RecallLogJson(e);
+    IOM_ASSIGN_OR_RETURN(out, txn.ListRecalls(query));
     return Status::Ok();
   }));
   return out;
 }
 
-StatusOr<json> MemoryService::Overview() {
-  json jobs = json::object();
+StatusOr<store::RecallLogEntry> MemoryService::GetRecall(int64_t id) {
+  store::RecallLogEntry out;
+  IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(out, txn.GetRecallLogEntry(id));
+    return Status::Ok();
+  }));
+  return out;
+}
+
+StatusOr<DaemonOverview> MemoryService::Overview() {
+  DaemonOverview out;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
     for (store::JobState state :
          {store::JobState::kQueued, store::JobState::kRunning,
           store::JobState::kDone, store::JobState::kFailed}) {
       IOM_ASSIGN_OR_RETURN(int64_t n, txn.CountJobs(state));
-      jobs[std::string(store::ToString(state))] = n;
+      out.jobs[std::string(store::ToString(state))] = n;
     }
     return Status::Ok();
   }));
-  return json{{"jobs", jobs},
-              {"store",
-               {{"bytes", store_->DatabaseSizeBytes()},
-                {"schema_version", store_->schema_version()}}},
-              {"instances_indexed", recognizer_->instance_count()},
-              {"tasks", catalog_->size()},
-              {"vlm", VlmJson(vlm_)},
-              {"counters", CountersJson(stats_)}};
+  out.store_bytes = store_->DatabaseSizeBytes();
+  out.schema_version = store_->schema_version();
+  out.instances_indexed = static_cast<int64_t>(recognizer_->instance_count());
+  out.tasks = static_cast<int64_t>(catalog_->size());
+  out.vlm = VlmState(vlm_);
+  out.counters = Counters(stats_);
+  return out;
 }
 
 }  // namespace iom::memory

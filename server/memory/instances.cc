@@ -4,19 +4,16 @@
 
 #include "server/memory/instance_state.h"
 #include "server/memory/memory_service.h"
-#include "server/memory/views.h"
 
 namespace iom::memory {
 
-using json = nlohmann::json;
-
-StatusOr<json> MemoryService::ListInstances(
+StatusOr<InstanceList> MemoryService::ListInstances(
     const std::optional<std::string>& task, int limit,
     const std::optional<std::string>& cursor) {
   return SearchInstances(task, std::nullopt, limit, cursor);
 }
 
-StatusOr<json> MemoryService::SearchInstances(
+StatusOr<InstanceList> MemoryService::SearchInstances(
     const std::optional<std::string>& task,
     const std::optional<std::string>& label, int limit,
     const std::optional<std::string>& cursor) {
@@ -32,78 +29,44 @@ StatusOr<json> MemoryService::SearchInstances(
     }
     query.after_id = after;
   }
-  json data = json::array();
-  std::optional<int64_t> next;
+  InstanceList out;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(store::InstancePage page, txn.ListInstances(query));
-    for (const store::InstanceRecord& inst : page.instances) {
-      IOM_ASSIGN_OR_RETURN(std::vector<store::ProcedureRecord> procs,
-                           txn.ListProcedures(inst.id));
-      IOM_ASSIGN_OR_RETURN(int64_t encounters, txn.CountEncounters(inst.id));
-      json procedures = json::object();
-      json sources = json::object();
-      bool ambiguous = false;
-      for (const auto& p : procs) {
-        procedures[p.task] = p.procedure;
-        sources[p.task] = store::ToString(p.source);
-        ambiguous = ambiguous || p.ambiguous;
-      }
-      data.push_back({{"instance_id", inst.id},
-                      {"label", inst.label ? json(*inst.label) : json(nullptr)},
-                      {"created_at", IsoTime(inst.created_at)},
-                      {"updated_at", IsoTime(inst.updated_at)},
-                      {"procedures", procedures},
-                      {"sources", sources},
-                      {"encounters", encounters},
-                      {"ambiguous", ambiguous}});
+    for (store::InstanceRecord& inst : page.instances) {
+      InstanceSummary row;
+      IOM_ASSIGN_OR_RETURN(row.procedures, txn.ListProcedures(inst.id));
+      IOM_ASSIGN_OR_RETURN(row.encounters, txn.CountEncounters(inst.id));
+      row.instance = std::move(inst);
+      out.data.push_back(std::move(row));
     }
-    next = page.next_cursor;
+    out.next_cursor = page.next_cursor;
     return Status::Ok();
   }));
-  return json{
-      {"data", data},
-      {"next_cursor", next ? json(std::to_string(*next)) : json(nullptr)}};
+  return out;
 }
 
-StatusOr<json> MemoryService::GetInstance(int64_t id) {
-  json out;
+StatusOr<InstanceView> MemoryService::GetInstance(int64_t id) {
+  InstanceView out;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(store::InstanceRecord inst, txn.GetInstance(id));
+    IOM_ASSIGN_OR_RETURN(out.instance, txn.GetInstance(id));
     IOM_ASSIGN_OR_RETURN(std::vector<store::ProcedureRecord> procs,
                          txn.ListProcedures(id));
-    IOM_ASSIGN_OR_RETURN(int64_t encounters, txn.CountEncounters(id));
-    IOM_ASSIGN_OR_RETURN(std::vector<store::ExplicitKeyRecord> keys,
-                         txn.ListExplicitKeys(id));
+    IOM_ASSIGN_OR_RETURN(out.encounters, txn.CountEncounters(id));
+    IOM_ASSIGN_OR_RETURN(out.explicit_keys, txn.ListExplicitKeys(id));
     IOM_ASSIGN_OR_RETURN(std::vector<store::KeyViewRecord> views,
                          txn.ListKeyViews(id));
     IOM_ASSIGN_OR_RETURN(std::vector<store::EncounterRecord> recent,
                          txn.ListEncounters(id, 10));
-    json procedures = json::object();
-    bool ambiguous = false;
-    for (const store::ProcedureRecord& p : procs) {
-      json view = ProcedureJson(p);
+    for (store::ProcedureRecord& p : procs) {
+      ProcedureView view;
       if (std::shared_ptr<const Task> task = catalog_->Find(p.task)) {
-        view["recalled"] = ProcedureToRecall(*task, p);
+        view.recalled = ProcedureToRecall(*task, p);
       }
-      procedures[p.task] = view;
-      ambiguous = ambiguous || p.ambiguous;
+      view.record = std::move(p);
+      out.procedures.push_back(std::move(view));
     }
-    json explicit_keys = json::array();
-    for (const auto& k : keys) {
-      explicit_keys.push_back({{"kind", k.kind}, {"value", k.value}});
-    }
-    json recent_ids = json::array();
-    for (const auto& e : recent) recent_ids.push_back(e.id);
-    out = {{"instance_id", inst.id},
-           {"label", inst.label ? json(*inst.label) : json(nullptr)},
-           {"created_at", IsoTime(inst.created_at)},
-           {"updated_at", IsoTime(inst.updated_at)},
-           {"procedures", procedures},
-           {"encounters", encounters},
-           {"recent_encounters", recent_ids},
-           {"key_views", views.size()},
-           {"explicit_keys", explicit_keys},
-           {"ambiguous", ambiguous}};
+    for (const auto& e : recent) out.recent_encounters.push_back(e.id);
+    out.key_views = static_cast<int64_t>(views.size());
     return Status::Ok();
   }));
   return out;
@@ -119,22 +82,20 @@ StatusOr<std::string> MemoryService::GetInstanceImage(int64_t id) {
   return jpeg;
 }
 
-StatusOr<json> MemoryService::GetHistory(
+StatusOr<HistoryPage> MemoryService::GetHistory(
     int64_t id, const std::optional<std::string>& task) {
-  json data = json::array();
+  HistoryPage out;
+  out.instance_id = id;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
     IOM_RETURN_IF_ERROR(txn.GetInstance(id).status());
-    IOM_ASSIGN_OR_RETURN(std::vector<store::HistoryRecord> rows,
-                         txn.GetHistory(id, task));
-    for (const auto& row : rows) data.push_back(HistoryJson(row));
+    IOM_ASSIGN_OR_RETURN(out.data, txn.GetHistory(id, task));
     return Status::Ok();
   }));
-  return json{{"instance_id", id}, {"data", data}};
+  return out;
 }
 
-StatusOr<json> MemoryService::OverrideProcedure(int64_t id,
-                                                const std::string& task_name,
-                                                const Procedure& procedure) {
+StatusOr<store::ProcedureRecord> MemoryService::OverrideProcedure(
+    int64_t id, const std::string& task_name, const Procedure& procedure) {
   IOM_ASSIGN_OR_RETURN(std::shared_ptr<const Task> task, FindTask(task_name));
   IOM_RETURN_IF_ERROR(task->ValidateProcedure(procedure, "procedure"));
   const bool completes_somewhere =
@@ -164,7 +125,7 @@ StatusOr<json> MemoryService::OverrideProcedure(int64_t id,
   }));
   spdlog::info("memory: instance={} task={} manual_override version={}", id,
                task_name, record.version);
-  return ProcedureJson(record);
+  return record;
 }
 
 Status MemoryService::DeleteInstance(int64_t id) {

@@ -4,12 +4,9 @@
 
 #include "server/memory/encounter_flow.h"
 #include "server/memory/recall_flow.h"
-#include "server/memory/views.h"
 #include "server/vlm/client.h"
 
 namespace iom::memory {
-
-using json = nlohmann::json;
 
 StatusOr<RecallVerifier> ParseRecallVerifier(std::string_view name) {
   if (name == "none") return RecallVerifier::kNone;
@@ -106,64 +103,36 @@ StatusOr<MemoryService::EncounterReply> MemoryService::PostEncounter(
   return EncounterFlow(deps(), request).Run();
 }
 
-StatusOr<json> MemoryService::GetEncounter(int64_t id) {
-  json out;
+StatusOr<EncounterView> MemoryService::GetEncounter(int64_t id) {
+  EncounterView view;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(store::EncounterRecord record, txn.GetEncounter(id));
-    IOM_ASSIGN_OR_RETURN(std::optional<store::JobRecord> job,
+    IOM_ASSIGN_OR_RETURN(view.record, txn.GetEncounter(id));
+    IOM_ASSIGN_OR_RETURN(view.distill_job,
                          txn.FindJobForEncounter(id, "distill"));
-    IOM_ASSIGN_OR_RETURN(std::optional<store::JobRecord> views,
+    IOM_ASSIGN_OR_RETURN(view.key_view_job,
                          txn.FindJobForEncounter(id, kKeyViewsJob));
-    out = EncounterJson(record, job);
-    if (views) {
-      out["key_view_job"] = {{"id", views->id},
-                             {"state", store::ToString(views->state)},
-                             {"attempts", views->attempts}};
-    }
     return Status::Ok();
   }));
-  return out;
+  return view;
 }
 
-json MemoryService::ListTasks() const {
-  json data = json::array();
-  for (const TaskCatalog::Entry& e : catalog_->List()) {
-    data.push_back({{"name", e.task->name()},
-                    {"instruction", e.task->instruction()},
-                    {"origin", OriginName(e.origin)},
-                    {"procedures", e.task->procedures()},
-                    {"probes", e.task->probes()},
-                    {"hidden_states", e.task->hidden_states().size()}});
-  }
-  return {{"data", data}};
-}
+TaskList MemoryService::ListTasks() const { return catalog_->List(); }
 
-StatusOr<json> MemoryService::GetTask(const std::string& name) const {
+StatusOr<std::shared_ptr<const Task>> MemoryService::GetTask(
+    const std::string& name) const {
   std::shared_ptr<const Task> task = catalog_->Find(name);
   if (!task) return NotFound("no task '" + name + "'");
-  json out = task->ToJson();
-  json states = json::array();
-  for (const WorldState& s : task->hidden_states()) {
-    states.push_back(
-        {{"state", task->DescribeState(s)}, {"optimal", task->optimal_for(s)}});
-  }
-  out["hidden_states"] = states;
-  return out;
+  return task;
 }
 
-StatusOr<json> MemoryService::PutTask(const std::string& name,
-                                      const json& body) {
-  if (body.is_object() && body.contains("name") && body["name"] != name) {
-    if (!body["name"].is_string()) {
-      return InvalidArgument("name: expected a string");
-    }
-    return Unprocessable("name: body names '" +
-                         body["name"].get<std::string>() +
+StatusOr<std::shared_ptr<const Task>> MemoryService::PutTask(
+    const std::string& name, Task task) {
+  if (task.name() != name) {
+    return Unprocessable("name: body names '" + task.name() +
                          "' but the path names '" + name + "'");
   }
-  json named = body;
-  if (named.is_object() && !named.contains("name")) named["name"] = name;
-  IOM_ASSIGN_OR_RETURN(Task task, Task::FromJson(named));
+  // The task's definition is stored as proto's canonical JSON text, the
+  // opaque document Load() parses back (Task::FromJsonText).
   const std::string canonical = task.ToJson().dump();
   IOM_RETURN_IF_ERROR(store_->Write(
       [&](store::WriteTxn& txn) { return txn.UpsertTask(name, canonical); }));

@@ -2,10 +2,20 @@
 // API (docs/design.md#flows). It owns the flows, not the parts:
 //   Recall        image → key → shortlist → verify → hit (K̂) or miss (probe)
 //   PostEncounter store durably, resolve the instance, distil, self-correct
-// and the inspection and administration queries. HTTP is not its business:
-// it takes parsed requests; the flows (RecallFlow, EncounterFlow, the job
-// handlers) get a FlowDeps from it and answer typed replies (replies.h),
-// which server/api renders.
+// and the inspection and administration queries. HTTP and JSON are not its
+// business: it takes parsed requests; the flows (RecallFlow, EncounterFlow,
+// the job handlers) get a FlowDeps from it and answer typed replies
+// (replies.h), the queries typed views (views.h); server/replies renders
+// both for server/api and server/mcp.
+//
+// JSON left in server/memory is only the format of documents it stores and
+// reads back, never a reply: the encounter body kept as the robot posted it
+// (encounter_commit.cc writes it, key_view_job.cc and distill_job.cc read
+// it), the instance belief state (instance_state.cc), a procedure's text in
+// history and audit rows (procedure_decision.cc, distill_job.cc), a
+// registered task's definition (proto's Task::ToJson/FromJsonText), the
+// recall evidence (recall_log.h), and the VLM verifier's report, which the
+// recall reply carries as the same document the evidence keeps (replies.h).
 //
 // Ownership: borrows the store, recognizer, catalog, clock and (optional)
 // VLM client; all must outlive the service.
@@ -18,7 +28,6 @@
 #include <functional>
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -32,6 +41,7 @@
 #include "server/memory/memory_config.h"
 #include "server/memory/replies.h"
 #include "server/memory/task_catalog.h"
+#include "server/memory/views.h"
 #include "server/recog/recognizer.h"
 #include "server/store/store.h"
 
@@ -61,47 +71,48 @@ class MemoryService {
 
   using EncounterReply = memory::EncounterReply;  // server/memory/replies.h
   StatusOr<EncounterReply> PostEncounter(const EncounterRequest& request);
-  StatusOr<nlohmann::json> GetEncounter(int64_t id);
+  StatusOr<EncounterView> GetEncounter(int64_t id);
 
-  StatusOr<nlohmann::json> ListInstances(
+  StatusOr<InstanceList> ListInstances(
       const std::optional<std::string>& task, int limit,
       const std::optional<std::string>& cursor);
   // ListInstances narrowed to labels containing `label` (case-insensitive).
-  StatusOr<nlohmann::json> SearchInstances(
+  StatusOr<InstanceList> SearchInstances(
       const std::optional<std::string>& task,
       const std::optional<std::string>& label, int limit,
       const std::optional<std::string>& cursor);
-  StatusOr<nlohmann::json> GetInstance(int64_t id);
+  StatusOr<InstanceView> GetInstance(int64_t id);
   StatusOr<std::string> GetInstanceImage(int64_t id);
-  StatusOr<nlohmann::json> GetHistory(int64_t id,
-                                      const std::optional<std::string>& task);
-  StatusOr<nlohmann::json> OverrideProcedure(int64_t id,
-                                             const std::string& task,
-                                             const Procedure& procedure);
+  StatusOr<HistoryPage> GetHistory(int64_t id,
+                                   const std::optional<std::string>& task);
+  // The stored procedure after the override.
+  StatusOr<store::ProcedureRecord> OverrideProcedure(
+      int64_t id, const std::string& task, const Procedure& procedure);
   Status DeleteInstance(int64_t id);
 
   // The operator's views (inspect.cc; docs/api.md, docs/ui.md).
-  // Sets or (nullopt) clears the label; returns GetInstance's body.
-  StatusOr<nlohmann::json> SetLabel(int64_t id,
-                                    const std::optional<std::string>& label);
+  // Sets or (nullopt) clears the label; returns GetInstance's view.
+  StatusOr<InstanceView> SetLabel(int64_t id,
+                                  const std::optional<std::string>& label);
   // The instance's key views, oldest first, without their images.
-  StatusOr<nlohmann::json> ListKeyViews(int64_t id);
+  StatusOr<KeyViewPage> ListKeyViews(int64_t id);
   // The JPEG of key view `view_id` of instance `id`; kNotFound if the view
   // is not the instance's or has no image.
   StatusOr<std::string> GetKeyViewImage(int64_t id, int64_t view_id);
   // Recent recalls, newest first; `cursor` is a previous next_cursor.
-  StatusOr<nlohmann::json> ListRecalls(
+  StatusOr<store::RecallPage> ListRecalls(
       std::optional<bool> hit, std::optional<int64_t> instance_id, int limit,
       const std::optional<std::string>& cursor);
-  StatusOr<nlohmann::json> GetRecall(int64_t id);
+  StatusOr<store::RecallLogEntry> GetRecall(int64_t id);
   // Job queue, store, recognition index, VLM client and memory counters.
-  StatusOr<nlohmann::json> Overview();
+  StatusOr<DaemonOverview> Overview();
 
-  nlohmann::json ListTasks() const;
-  StatusOr<nlohmann::json> GetTask(const std::string& name) const;
-  // Validates and registers a task; `name` must match the body's name.
-  StatusOr<nlohmann::json> PutTask(const std::string& name,
-                                   const nlohmann::json& body);
+  TaskList ListTasks() const;
+  StatusOr<std::shared_ptr<const Task>> GetTask(const std::string& name) const;
+  // Registers a task parsed by proto's task parser (Task::FromJson);
+  // `name` must be the task's name. Returns the registered task.
+  StatusOr<std::shared_ptr<const Task>> PutTask(const std::string& name,
+                                                Task task);
 
   // The handler for "distill" jobs (the VLM distiller); nullptr without VLM.
   std::unique_ptr<jobs::JobHandler> MakeDistillJobHandler();

@@ -7,7 +7,6 @@
 #include "server/memory/memory_service.h"
 #include "server/memory/recall_flow.h"
 #include "server/memory/recall_log.h"
-#include "server/memory/views.h"
 #include "server/vlm/client.h"
 #include "server/vlm/prompt_builder.h"
 

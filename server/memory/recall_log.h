@@ -1,6 +1,8 @@
-// JSON of the recall log (docs/api.md#recalls): the evidence a recall saw,
-// stored with it so an operator can examine a false hit afterwards, and the
-// rendering of a logged recall for GET /v1/recalls.
+// The evidence a recall saw (docs/api.md#recalls), stored with the recall
+// as a JSON document so an operator can examine a false hit afterwards.
+// JSON here is the stored blob's format, not a reply: GET /v1/recalls
+// renders the logged recall in server/replies/view_json.cc, which shows
+// this document as the recall's "evidence" and "candidates".
 //
 // Thread-safety: pure functions.
 #ifndef IOM_SERVER_MEMORY_RECALL_LOG_H_
@@ -21,10 +23,6 @@ nlohmann::json RecallEvidenceJson(const std::string& key_source,
                                   const recog::Recognition& recognition,
                                   const nlohmann::json& verifier, size_t frames,
                                   bool ambiguous);
-
-// A logged recall: the answer, its evidence, and what the encounter that
-// followed it resolved to.
-nlohmann::json RecallLogJson(const store::RecallLogEntry& entry);
 
 }  // namespace iom::memory
 

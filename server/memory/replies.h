@@ -32,7 +32,9 @@ struct RecallReply {
   bool ambiguous = false;
   std::string reason;
   // The VLM verifier's report ({"used", "status", "choice"|"detail"}), the
-  // same document the recall's stored evidence keeps; null when not used.
+  // same document the recall's stored evidence keeps (recall_log.h), so it
+  // stays a JSON blob rather than a struct rendered twice; null when not
+  // used. The one nlohmann type in a memory reply.
   nlohmann::json verifier;
 };
 

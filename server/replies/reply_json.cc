@@ -1,6 +1,6 @@
 #include "server/replies/reply_json.h"
 
-#include "server/memory/views.h"
+#include "server/replies/view_json.h"
 
 namespace iom::replies {
 
@@ -23,7 +23,7 @@ json RecallReplyJson(const memory::RecallReply& r) {
               {"procedure", r.procedure},
               {"kind", store::ToString(r.kind)},
               {"confidence", r.confidence},
-              {"candidates", memory::CandidatesJson(r.candidates)},
+              {"candidates", CandidatesJson(r.candidates)},
               {"key_source", r.key_source},
               {"frames", r.frames},
               {"ambiguous", r.ambiguous},

@@ -7,6 +7,7 @@
 
 #include "proto/catalog.h"
 #include "server/replies/reply_json.h"
+#include "server/replies/view_json.h"
 #include "tests/support/scenes.h"
 
 namespace iom::memory {
@@ -81,6 +82,16 @@ class MemoryServiceTest : public ::testing::Test {
     IOM_ASSIGN_OR_RETURN(EncounterReply reply, service_->PostEncounter(r));
     return Posted{replies::EncounterReplyJson(reply), reply.created()};
   }
+  // The views as the API renders them (server/replies/view_json.h).
+  json Instance(int64_t id) {
+    StatusOr<InstanceView> view = service_->GetInstance(id);
+    EXPECT_TRUE(view.ok()) << view.status().ToString();
+    return view.ok() ? replies::InstanceViewJson(*view) : json();
+  }
+  Status PutTask(const std::string& name, const json& body) {
+    IOM_ASSIGN_OR_RETURN(Task task, Task::FromJson(body));
+    return service_->PutTask(name, std::move(task)).status();
+  }
   EncounterRequest Encounter(const std::string& task, const std::string& key,
                              std::vector<ExecutedOp> ops) {
     EncounterRequest r;
@@ -154,10 +165,11 @@ TEST_F(MemoryServiceTest, ContradictionSelfCorrectsThenMarksAmbiguous) {
   EXPECT_TRUE(r3["ambiguous"]);
 
   const int64_t id = c2->body["instance_id"];
-  json inst = *service_->GetInstance(id);
+  json inst = Instance(id);
   EXPECT_TRUE(inst["ambiguous"]);
   EXPECT_EQ(inst["procedures"]["door"]["contradictions"], 2);
-  json history = *service_->GetHistory(id, std::nullopt);
+  json history =
+      replies::HistoryPageJson(*service_->GetHistory(id, std::nullopt));
   ASSERT_EQ(history["data"].size(), 2u);
   EXPECT_EQ(history["data"][1]["previous"],
             json({"turn-clockwise", "open-door"}));
@@ -169,7 +181,7 @@ TEST_F(MemoryServiceTest, ContradictionSelfCorrectsThenMarksAmbiguous) {
   ASSERT_TRUE(
       service_->OverrideProcedure(id, "door", {"turn-clockwise", "open-door"})
           .ok());
-  EXPECT_FALSE((*service_->GetInstance(id))["ambiguous"]);
+  EXPECT_FALSE(Instance(id)["ambiguous"]);
 }
 
 TEST_F(MemoryServiceTest, BadInputIsRejectedAndChangesNothing) {
@@ -185,9 +197,10 @@ TEST_F(MemoryServiceTest, BadInputIsRejectedAndChangesNothing) {
   EncounterRequest bad_frame = Encounter("microwave", "x", {});
   bad_frame.frames = {"GIF89a not an image we take"};
   EXPECT_EQ(Post(bad_frame).status().code(), StatusCode::kUnsupportedMedia);
-  StatusOr<json> list = service_->ListInstances(std::nullopt, 10, std::nullopt);
+  StatusOr<InstanceList> list =
+      service_->ListInstances(std::nullopt, 10, std::nullopt);
   ASSERT_TRUE(list.ok());
-  EXPECT_TRUE((*list)["data"].empty());
+  EXPECT_TRUE(replies::InstanceListJson(*list)["data"].empty());
 }
 
 TEST_F(MemoryServiceTest, IdempotentReplayDoesNotDuplicate) {
@@ -199,7 +212,7 @@ TEST_F(MemoryServiceTest, IdempotentReplayDoesNotDuplicate) {
   EXPECT_TRUE(a->created);
   EXPECT_FALSE(b->created);
   EXPECT_EQ(a->body["encounter_id"], b->body["encounter_id"]);
-  json inst = *service_->GetInstance(a->body["instance_id"]);
+  json inst = Instance(a->body["instance_id"]);
   EXPECT_EQ(inst["encounters"], 1);
 }
 
@@ -287,28 +300,28 @@ TEST_F(MemoryServiceTest, LaterFramesAreKeyedByAJobAfterTheAnswer) {
   ASSERT_TRUE(ran.ok() && *ran) << ran.status().ToString();
   EXPECT_FALSE(*runner.RunOnce());  // one job per encounter
   // The first frame duplicates the stored view; the new place is kept.
-  const int views = (*service_->GetInstance(id))["key_views"];
+  const int views = Instance(id)["key_views"];
   EXPECT_GE(views, 2);
   EXPECT_LE(views, 3);
   EXPECT_EQ(RecallImage("cabinet", SceneJpeg(7, 2))["instance_id"], id);
   Reopen();
   EXPECT_EQ(RecallImage("cabinet", SceneJpeg(7, 2))["instance_id"], id);
-  json encounter = *service_->GetEncounter(posted->body["encounter_id"]);
+  json encounter = replies::EncounterViewJson(
+      *service_->GetEncounter(posted->body["encounter_id"]));
   EXPECT_EQ(encounter["key_view_job"]["state"], "done");
   EXPECT_FALSE(encounter.contains("job"));  // no VLM distillation
 }
 
 TEST_F(MemoryServiceTest, TasksRegisterAndValidate) {
-  json task = (*service_->GetTask("microwave"));
+  json task = replies::TaskJson(**service_->GetTask("microwave"));
   task.erase("hidden_states");
   task["name"] = "oven";
   task["instruction"] = "open the oven";
-  EXPECT_EQ(service_->PutTask("stove", task).status().code(),
-            StatusCode::kUnprocessable);
-  ASSERT_TRUE(service_->PutTask("oven", task).ok());
+  EXPECT_EQ(PutTask("stove", task).code(), StatusCode::kUnprocessable);
+  ASSERT_TRUE(PutTask("oven", task).ok());
   EXPECT_TRUE(Recall("oven", "o")["procedure"].is_array());
   task["operations"].erase("release-latch");
-  EXPECT_FALSE(service_->PutTask("oven", task).ok());
+  EXPECT_FALSE(PutTask("oven", task).ok());
   // The catalog entry survives a restart (stored).
   Reopen();
   EXPECT_TRUE(service_->GetTask("oven").ok());
