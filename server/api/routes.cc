@@ -144,8 +144,9 @@ void RecallRoutes(http::HttpServer& server, const ApiContext& ctx) {
                  StatusOr<RecallRequest> parsed = RecallBody(req, limits);
                  if (!parsed.ok()) return Fail(parsed.status(), req);
                  StatusOr<memory::RecallReply> reply = memory->Recall(*parsed);
-        if (!reply.ok()) return Fail(reply.status(), req);
-        return HttpResponse::Json(200, replies::RecallReplyJson(*reply));
+                 if (!reply.ok()) return Fail(reply.status(), req);
+                 return HttpResponse::Json(200,
+                                           replies::RecallReplyJson(*reply));
                });
   server.Route(
       "POST", "/v1/encounters",
@@ -155,8 +156,8 @@ void RecallRoutes(http::HttpServer& server, const ApiContext& ctx) {
         if (!parsed.ok()) return Fail(parsed.status(), req);
         auto reply = memory->PostEncounter(*parsed);
         if (!reply.ok()) return Fail(reply.status(), req);
-        HttpResponse res = HttpResponse::Json(reply->created() ? 201 : 200,
-                                              replies::EncounterReplyJson(*reply));
+        HttpResponse res = HttpResponse::Json(
+            reply->created() ? 201 : 200, replies::EncounterReplyJson(*reply));
         res.headers.emplace_back(
             "Location",
             "/v1/encounters/" + std::to_string(reply->encounter_id));

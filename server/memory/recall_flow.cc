@@ -1,11 +1,12 @@
 // RecallFlow (recall_flow.h): identify the instance, then answer its
 // procedure or the task's uncovering probe (the paper's Eq. for ℳ(φ(x))).
+#include "server/memory/recall_flow.h"
+
 #include <spdlog/spdlog.h>
 
 #include "server/memory/frames.h"
 #include "server/memory/instance_state.h"
 #include "server/memory/memory_service.h"
-#include "server/memory/recall_flow.h"
 #include "server/memory/recall_log.h"
 #include "server/vlm/client.h"
 #include "server/vlm/prompt_builder.h"
