@@ -1,8 +1,7 @@
-# iom_robot: the robot client library (camera, skill executors, spool, the
-# encounter loop) and the iom-robot binary. robot/sim is added by the top
+# iom_robot: the robot client library (skill executors, spool, the
+# encounter loop; the camera adapter is iom_robot_camera) and the iom-robot binary. robot/sim is added by the top
 # level on its own.
 add_library(iom_robot
-  camera.cc
   command_executor.cc
   durable_file.cc
   encounter_report.cc
@@ -17,10 +16,19 @@ add_library(iom_robot
 target_link_libraries(iom_robot
   PUBLIC iom_policy iom_proto iom_client nlohmann_json::nlohmann_json
          Threads::Threads
-  PRIVATE ${IOM_OPENCV_LIBS} opencv_videoio PkgConfig::HTTPLIB spdlog::spdlog)
+  PRIVATE ${IOM_OPENCV_LIBS} PkgConfig::HTTPLIB spdlog::spdlog)
+
+# The OpenCV VideoCapture camera on its own: only iom-robot and the camera
+# tests link opencv_videoio (and its codec stack); iom-sim runs the same
+# encounter loop on a simulated camera without it.
+add_library(iom_robot_camera camera.cc)
+target_link_libraries(iom_robot_camera
+  PUBLIC iom_proto
+  PRIVATE ${IOM_OPENCV_LIBS} opencv_videoio)
 
 add_executable(iom-robot main.cc cli.cc)
-target_link_libraries(iom-robot PRIVATE iom_robot CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(iom-robot PRIVATE iom_robot iom_robot_camera CLI11::CLI11
+  spdlog::spdlog)
 
 # Every robot test carries the label robot as well: `ctest -L robot`.
 # Without a daemon: the camera on generated videos, the executors against
@@ -28,14 +36,14 @@ target_link_libraries(iom-robot PRIVATE iom_robot CLI11::CLI11 spdlog::spdlog)
 iom_test(robot_test
   SOURCES test/camera_test.cc test/executor_test.cc test/spool_test.cc
           test/robot_fixture.cc
-  LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
+  LIBS iom_robot iom_robot_camera iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
        spdlog::spdlog
   LABELS unit robot)
 # Against real iomd processes: the encounter loop and the iom-robot binary.
 iom_test(robot_integration_test
   SOURCES test/encounter_test.cc test/embedding_test.cc test/cli_test.cc
           test/robot_fixture.cc
-  LIBS iom_robot iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
+  LIBS iom_robot iom_robot_camera iom_test_support PkgConfig::HTTPLIB ${IOM_OPENCV_LIBS} opencv_videoio
        spdlog::spdlog
   LABELS integration robot)
 if(TARGET robot_integration_test)
