@@ -66,22 +66,6 @@ std::vector<std::string> LargeFrames(const Coil& coil, int n) {
   return out;
 }
 
-// A sparse non-negative unit vector, like a colour histogram of a few
-// dominant colours, so similarities spread as on real keys.
-std::vector<float> SyntheticGlobal(int dim, std::mt19937_64& rng) {
-  std::vector<float> v(dim, 0.0f);
-  std::uniform_int_distribution<int> bin(0, dim - 1);
-  std::exponential_distribution<float> mass(1.0f);
-  for (int i = 0; i < 8; ++i) v[bin(rng)] += mass(rng);
-  double n = 0;
-  for (float& x : v) {
-    x = std::sqrt(x);
-    n += double{x} * x;
-  }
-  for (float& x : v) x = static_cast<float>(x / std::sqrt(n));
-  return v;
-}
-
 LatencyRow Row(std::string what, size_t stored, std::string index,
                const std::vector<double>& ms) {
   return {std::move(what),
@@ -245,6 +229,22 @@ std::vector<LatencyRow> IndexLatency(size_t n, int dim, int samples,
 }
 
 }  // namespace
+
+// A sparse non-negative unit vector, like a colour histogram of a few
+// dominant colours, so similarities spread as on real keys.
+std::vector<float> SyntheticGlobal(int dim, std::mt19937_64& rng) {
+  std::vector<float> v(dim, 0.0f);
+  std::uniform_int_distribution<int> bin(0, dim - 1);
+  std::exponential_distribution<float> mass(1.0f);
+  for (int i = 0; i < 8; ++i) v[bin(rng)] += mass(rng);
+  double n = 0;
+  for (float& x : v) {
+    x = std::sqrt(x);
+    n += double{x} * x;
+  }
+  for (float& x : v) x = static_cast<float>(x / std::sqrt(n));
+  return v;
+}
 
 std::vector<LatencyRow> RunLatency(const Coil& coil, const LatencyOptions& o) {
   std::vector<LatencyRow> rows;

@@ -2,6 +2,7 @@
 #ifndef IOM_BENCH_RECOG_LATENCY_H_
 #define IOM_BENCH_RECOG_LATENCY_H_
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,11 @@ struct LatencyOptions {
 };
 
 std::vector<LatencyRow> RunLatency(const Coil& coil, const LatencyOptions& o);
+
+// A sparse non-negative unit vector, like a colour histogram of a few
+// dominant colours, so similarities spread as on real keys (the latency and
+// scale benchmarks' synthetic global vectors).
+std::vector<float> SyntheticGlobal(int dim, std::mt19937_64& rng);
 
 }  // namespace iom::recog::bench
 

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "bench/recog/latency.h"
 #include "bench/recog/metrics.h"
 
 namespace iom::recog::bench {
@@ -41,23 +42,6 @@ double AvailableMb() {
   }
   std::fclose(f);
   return out;
-}
-
-// A sparse non-negative unit vector, like a histogram of a few dominant
-// colours (as the latency benchmark's), so similarities spread as on real
-// keys.
-std::vector<float> SyntheticGlobal(int dim, std::mt19937_64& rng) {
-  std::vector<float> v(dim, 0.0f);
-  std::uniform_int_distribution<int> bin(0, dim - 1);
-  std::exponential_distribution<float> mass(1.0f);
-  for (int i = 0; i < 8; ++i) v[bin(rng)] += mass(rng);
-  double n = 0;
-  for (float& x : v) {
-    x = std::sqrt(x);
-    n += double{x} * x;
-  }
-  for (float& x : v) x = static_cast<float>(x / std::sqrt(n));
-  return v;
 }
 
 // The stored blobs: real keys of cluttered COIL frames, as the store holds
