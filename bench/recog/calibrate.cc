@@ -199,6 +199,26 @@ double MostSimilarUnrelated(const std::vector<QueryEvidence>& ev,
   return g;
 }
 
+// The verified floor's counterpart of the colour safety: a held-out
+// object may also match a registered one with as many inliers as any two
+// different training objects reached (up to 14 raw inliers on COIL), so
+// the verified rule never accepts what an unrelated training pair
+// reached. Folds that chose 10 (the verification's own floor) accepted
+// unknown objects on 10-13 inliers at colour 0.2-0.5.
+int MostInliersUnrelated(const std::vector<QueryEvidence>& ev,
+                         const std::vector<int>& objs) {
+  int n = 0;
+  for (const QueryEvidence& q : ev) {
+    if (!In(objs, q.object)) continue;
+    for (const Candidate& c : q.candidates) {
+      if (c.instance_id != q.object && In(objs, c.instance_id)) {
+        n = std::max(n, c.distinct_inliers);
+      }
+    }
+  }
+  return n;
+}
+
 // Confidence thresholds the grid tries. The confidence is a logistic fit,
 // not a promise: on COIL its unknown queries topped out near 0.8 while
 // most turned known objects scored 0.8-0.95, so a grid that started at 0.9
@@ -206,10 +226,12 @@ double MostSimilarUnrelated(const std::vector<QueryEvidence>& ev,
 constexpr double kThresholds[] = {0.5, 0.6,  0.7,  0.75, 0.8,  0.85,
                                   0.9, 0.95, 0.98, 0.99, 0.999};
 
-Rule ChooseRule(const std::vector<Held>& d, double rate, double colour_floor) {
-  Rule best{10, 2.0, 1.0, 0.999};
+Rule ChooseRule(const std::vector<Held>& d, double rate, double colour_floor,
+                int inlier_floor) {
+  Rule best{0, 2.0, 1.0, 0.999};
   double best_score = Score(d, best, rate);
   for (int n : {10, 12, 15, 20, 30}) {
+    if (n <= inlier_floor) continue;
     for (double g = std::ceil(colour_floor * 20) / 20; g <= 1.001; g += 0.05) {
       for (double mg = 0.05; mg <= 0.401; mg += 0.05) {
         for (double t : kThresholds) {
@@ -231,6 +253,21 @@ ScoreModel WithRule(ScoreModel m, const Rule& r) {
   m.colour_min = r.colour_min;
   m.colour_margin = r.colour_margin;
   return m;
+}
+
+// What a reader needs to see why a held-out decision went wrong.
+void PrintFalseAccept(const QueryEvidence& q, const QueryOutcome& o) {
+  for (const Candidate& c : q.candidates) {
+    if (c.instance_id != o.accepted_id) continue;
+    std::fprintf(stderr,
+                 "  held-out false accept: variant %d base %d object %d "
+                 "offset %d as %lld (%s): g %.3f h %.3f inliers %d "
+                 "confidence %.3f\n",
+                 q.variant, q.base, q.object, q.offset,
+                 static_cast<long long>(o.accepted_id),
+                 o.known ? "wrong instance" : "unknown", c.global_similarity,
+                 c.hue_similarity, c.inliers, o.top_score);
+  }
 }
 
 }  // namespace
@@ -258,7 +295,8 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
   Calibration cal;
   const Rule rule =
       ChooseRule(HeldOutDecisions(ev, objs, opt.start), opt.max_false_rate,
-                 MostSimilarUnrelated(ev, objs) + kColourSafety);
+                 MostSimilarUnrelated(ev, objs) + kColourSafety,
+                 MostInliersUnrelated(ev, objs));
   cal.model = WithRule(Fit(ev, objs, opt.start), rule);
   cal.threshold = rule.threshold;
   // Outer folds: pairs of objects as in the benchmark.
@@ -268,7 +306,8 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
     const std::vector<int> train = Without(objs, pair);
     const Rule r =
         ChooseRule(HeldOutDecisions(ev, train, opt.start), opt.max_false_rate,
-                   MostSimilarUnrelated(ev, train) + kColourSafety);
+                   MostSimilarUnrelated(ev, train) + kColourSafety,
+                   MostInliersUnrelated(ev, train));
     const ScoreModel m = WithRule(Fit(ev, train, opt.start), r);
     const double t = r.threshold;
     std::fprintf(stderr,
@@ -277,11 +316,17 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
                  p / 2, r.verified_inliers, r.colour_min, r.colour_margin, t);
     for (const QueryEvidence& q : ev) {
       if (!In(pair, q.object)) continue;
-      cal.held_out[q.variant].push_back(Decide(q, train, m, t));
+      std::vector<QueryOutcome>& out = cal.held_out[q.variant];
+      out.push_back(Decide(q, train, m, t));
       for (size_t h = 0; h + 1 < train.size() + 1; h += 2) {
         const std::vector<int> held(
             train.begin() + h, train.begin() + std::min(train.size(), h + 2));
-        cal.held_out[q.variant].push_back(Decide(q, Without(objs, held), m, t));
+        out.push_back(Decide(q, Without(objs, held), m, t));
+      }
+      for (size_t i = out.size() - 1 - train.size() / 2; i < out.size(); ++i) {
+        if (out[i].accepted && out[i].accepted_id != out[i].truth) {
+          PrintFalseAccept(q, out[i]);
+        }
       }
     }
   }
