@@ -17,3 +17,9 @@ target_link_libraries(iom-recog-bench PRIVATE iom_recog iom_sim_render
 target_include_directories(iom-recog-bench PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(iom-recog-bench PRIVATE
   IOM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The calibration protocol's choices on hand-made evidence (no images).
+iom_test(recog_bench_test
+  SOURCES test/calibrate_test.cc calibrate.cc metrics.cc
+  LIBS iom_recog Eigen3::Eigen
+  LABELS unit)

@@ -1,0 +1,74 @@
+// The calibration protocol on hand-made evidence: which verified floor it
+// may choose. The evidence stands for what --calibrate collects (one
+// candidate per object for every query frame).
+#include "bench/recog/calibrate.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace iom::recog::bench {
+namespace {
+
+constexpr int kObjects = 6;
+constexpr int kQueries = 40;  // per object
+constexpr int kOffsets[] = {5, 10, 20, 30, 45};
+
+// Every fourth query of an object verifies on 11 inliers at a dull colour
+// (what only a verified floor of 10 accepts); the others verify clearly.
+// Other objects look unrelated and verify nothing, except that object 1's
+// first query matches object 2 on `unrelated_inliers` inliers.
+std::vector<QueryEvidence> Evidence(int unrelated_inliers) {
+  std::vector<QueryEvidence> ev;
+  for (int o = 1; o <= kObjects; ++o) {
+    for (int k = 0; k < kQueries; ++k) {
+      QueryEvidence q{.variant = 0,
+                      .base = 0,
+                      .object = o,
+                      .offset = kOffsets[k % 5],
+                      .candidates = {}};
+      for (int j = 1; j <= kObjects; ++j) {
+        Candidate c;
+        c.instance_id = j;
+        if (j == o) {
+          const bool weak = k % 4 == 0;
+          c.global_similarity = weak ? 0.40 : 0.90;
+          c.hue_similarity = weak ? 0.50 : 0.90;
+          c.inliers = weak ? 11 : 60;
+          c.inlier_area = weak ? 0.10 : 0.30;
+        } else {
+          c.global_similarity = 0.30 + 0.02 * ((o * 7 + j * 3 + k) % 10);
+          c.hue_similarity = 0.40;
+          if (o == 1 && j == 2 && k == 0) {
+            c.inliers = unrelated_inliers;
+            c.inlier_area = unrelated_inliers > 0 ? 0.05 : 0.0;
+          }
+        }
+        c.distinct_inliers = c.inliers;
+        q.candidates.push_back(c);
+      }
+      ev.push_back(q);
+    }
+  }
+  return ev;
+}
+
+TEST(CalibrateTest, VerifiedFloorStaysAboveWhatUnrelatedObjectsReached) {
+  const Calibration c = Calibrate(Evidence(12), CalibrateOptions{});
+  // An unknown object may verify against a registered one as well as two
+  // different training objects did: 12 inliers must not be decisive.
+  EXPECT_GT(c.model.verified_inliers, 12);
+  // The clear verifications (60 inliers) are still decisive.
+  EXPECT_GT(c.model.verified_inliers, 0);
+  EXPECT_LE(c.model.verified_inliers, 30);
+}
+
+TEST(CalibrateTest, VerifiedFloorFollowsTheEvidenceWhenUnrelatedNeverVerify) {
+  // No unrelated pair verifies: the 11-inlier hits are worth the lowest
+  // floor, so the protocol is not simply stuck at a high one.
+  const Calibration c = Calibrate(Evidence(0), CalibrateOptions{});
+  EXPECT_EQ(c.model.verified_inliers, 10);
+}
+
+}  // namespace
+}  // namespace iom::recog::bench
