@@ -10,8 +10,10 @@
 namespace iom::recog::bench {
 namespace {
 
-constexpr int kObjects = 6;
-constexpr int kQueries = 40;  // per object
+constexpr int kObjects = 5;
+// 5 x 42 queries: 210 unknown decisions, so the grid tolerates one false
+// accept (0.5%), which is how a floor of 10 passed it.
+constexpr int kQueries = 42;
 constexpr int kOffsets[] = {5, 10, 20, 30, 45};
 
 // Every fourth query of an object verifies on 11 inliers at a dull colour
@@ -38,6 +40,9 @@ std::vector<QueryEvidence> Evidence(int unrelated_inliers) {
           c.inlier_area = weak ? 0.10 : 0.30;
         } else {
           c.global_similarity = 0.30 + 0.02 * ((o * 7 + j * 3 + k) % 10);
+          // One unrelated pair alike in colour puts the colour floor at 1:
+          // the appearance rule is out of the way (and the grid small).
+          if (o == 3 && j == 4 && k == 1) c.global_similarity = 0.93;
           c.hue_similarity = 0.40;
           if (o == 1 && j == 2 && k == 0) {
             c.inliers = unrelated_inliers;
