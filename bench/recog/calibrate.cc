@@ -317,13 +317,14 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
     for (const QueryEvidence& q : ev) {
       if (!In(pair, q.object)) continue;
       std::vector<QueryOutcome>& out = cal.held_out[q.variant];
+      const size_t first = out.size();
       out.push_back(Decide(q, train, m, t));
       for (size_t h = 0; h + 1 < train.size() + 1; h += 2) {
         const std::vector<int> held(
             train.begin() + h, train.begin() + std::min(train.size(), h + 2));
         out.push_back(Decide(q, Without(objs, held), m, t));
       }
-      for (size_t i = out.size() - 1 - train.size() / 2; i < out.size(); ++i) {
+      for (size_t i = first; i < out.size(); ++i) {
         if (out[i].accepted && out[i].accepted_id != out[i].truth) {
           PrintFalseAccept(q, out[i]);
         }
