@@ -12,6 +12,7 @@
 #include "server/jobs/job_runner.h"
 #include "server/memory/memory_config.h"
 #include "server/recog/recognizer.h"
+#include "server/store/open_store.h"
 #include "server/vlm/vlm_config.h"
 
 namespace iom::daemon {
@@ -21,9 +22,14 @@ void AddOptions(CLI::App& app, DaemonConfig& c) {
   app.add_option("--listen", c.listen, "HOST:PORT to serve on")
       ->envname("IOM_LISTEN")
       ->capture_default_str();
-  app.add_option("--data-dir", c.data_dir, "directory of the SQLite store")
+  app.add_option("--data-dir", c.data_dir,
+                 "local files: the default SQLite store, the saved index")
       ->envname("IOM_DATA_DIR")
       ->capture_default_str();
+  app.add_option("--database-url", c.database_url,
+                 "the store: sqlite:DIR or postgresql://... "
+                 "(default sqlite:<data-dir>)")
+      ->envname("IOM_DATABASE_URL");
   app.add_option("--tokens-file", c.tokens_file,
                  "bearer tokens: lines 'name scope sha256:<hex>'")
       ->envname("IOM_TOKENS_FILE");
@@ -325,6 +331,8 @@ std::string ConfigToText(const DaemonConfig& c) {
   };
   out << "listen = " << c.listen << "\n"
       << "data-dir = " << c.data_dir << "\n"
+      << "database-url = " << store::RedactDatabaseUrl(EffectiveDatabaseUrl(c))
+      << "\n"
       << "config = " << c.config_file << "\n"
       << "tokens-file = " << c.tokens_file << "\n"
       << "IOM_TOKENS = " << secret(c.tokens_env) << "\n"
@@ -372,6 +380,11 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "job-workers = " << c.job_workers << "\n"
       << "job-max-attempts = " << c.job_max_attempts << "\n";
   return out.str();
+}
+
+std::string EffectiveDatabaseUrl(const DaemonConfig& config) {
+  return config.database_url.empty() ? "sqlite:" + config.data_dir
+                                     : config.database_url;
 }
 
 Status SplitListen(const std::string& listen, std::string* host, int* port) {

@@ -23,6 +23,9 @@ namespace iom::daemon {
 struct DaemonConfig {
   std::string listen = "127.0.0.1:8080";
   std::string data_dir = "./data";
+  // sqlite:DIR or postgresql://... (may hold a password: print it through
+  // store::RedactDatabaseUrl). Empty: sqlite:<data_dir>, the default.
+  std::string database_url;
   std::string config_file;
   std::string tokens_file;
   std::string tokens_env;  // IOM_TOKENS="name:scope:token,..." (secret)
@@ -95,6 +98,9 @@ ParsedCommandLine ParseCommandLine(int argc, char** argv);
 
 // The effective configuration, one `key = value` per line, secrets redacted.
 std::string ConfigToText(const DaemonConfig& config);
+
+// The database URL iomd uses: database_url, or sqlite:<data_dir>.
+std::string EffectiveDatabaseUrl(const DaemonConfig& config);
 
 // Splits "host:port"; kInvalidArgument when malformed.
 Status SplitListen(const std::string& listen, std::string* host, int* port);

@@ -19,6 +19,7 @@
 #include "server/memory/memory_service.h"
 #include "server/metrics/metrics.h"
 #include "server/recog/recognizer.h"
+#include "server/store/open_store.h"
 #include "server/store/store.h"
 #include "server/vlm/client.h"
 
@@ -26,6 +27,7 @@ namespace iom::daemon {
 
 struct Daemon::Parts {
   int lock_fd = -1;
+  int store_lock_fd = -1;  // sqlite:DIR outside the data dir
   std::string data_dir;
   metrics::Registry registry;
   std::unique_ptr<store::Store> store;
@@ -58,6 +60,29 @@ StatusOr<int> LockDataDir(const std::string& dir) {
     return FailedPrecondition("another iomd holds " + path);
   }
   return fd;
+}
+
+// The store --database-url names (sqlite:<data dir> by default). A SQLite
+// directory other than the data dir gets its own lock: two daemons on one
+// file would each keep a recognition index blind to the other's writes.
+Status OpenDaemonStore(const DaemonConfig& config, int* store_lock_fd,
+                       std::unique_ptr<store::Store>* out) {
+  const std::string url = EffectiveDatabaseUrl(config);
+  IOM_ASSIGN_OR_RETURN(store::DatabaseUrl parsed, store::ParseDatabaseUrl(url));
+  if (parsed.kind == store::DatabaseUrl::Kind::kSqlite) {
+    std::error_code ec;
+    std::filesystem::create_directories(parsed.sqlite_dir, ec);
+    if (!std::filesystem::equivalent(parsed.sqlite_dir, config.data_dir, ec)) {
+      IOM_ASSIGN_OR_RETURN(*store_lock_fd, LockDataDir(parsed.sqlite_dir));
+    }
+  }
+  IOM_ASSIGN_OR_RETURN(
+      *out, store::OpenStore({.database_url = url,
+                              .synchronous_full = config.synchronous_full}));
+  spdlog::info("iomd: store url={} schema_version={} synchronous={}",
+               store::RedactDatabaseUrl(url), (*out)->schema_version(),
+               config.synchronous_full ? "full" : "normal");
+  return Status::Ok();
 }
 
 // "a, b,c" -> {"a", "b", "c"}: the --trusted-proxies list.
@@ -129,6 +154,7 @@ Daemon::Daemon() : parts_(std::make_unique<Parts>()) {}
 Daemon::~Daemon() {
   Shutdown();
   if (parts_->lock_fd >= 0) ::close(parts_->lock_fd);
+  if (parts_->store_lock_fd >= 0) ::close(parts_->store_lock_fd);
 }
 
 StatusOr<std::unique_ptr<Daemon>> Daemon::Start(const DaemonConfig& config) {
@@ -152,13 +178,8 @@ Status Daemon::Open(const DaemonConfig& config) {
   }
   parts_->data_dir = config.data_dir;
   IOM_ASSIGN_OR_RETURN(parts_->lock_fd, LockDataDir(config.data_dir));
-  IOM_ASSIGN_OR_RETURN(
-      parts_->store,
-      store::Store::Open({.path = config.data_dir + "/iom.db",
-                          .synchronous_full = config.synchronous_full}));
-  spdlog::info("iomd: store path={}/iom.db schema_version={} synchronous={}",
-               config.data_dir, parts_->store->schema_version(),
-               config.synchronous_full ? "full" : "normal");
+  IOM_RETURN_IF_ERROR(
+      OpenDaemonStore(config, &parts_->store_lock_fd, &parts_->store));
   IOM_RETURN_IF_ERROR(OpenRecognition(config));
   IOM_RETURN_IF_ERROR(OpenVlm(config));
   IOM_RETURN_IF_ERROR(OpenMemory(config));

@@ -1,4 +1,5 @@
-# iom_store: the durable SQLite store (see store.h). The SQL migrations in
+# iom_store: the durable store (store.h) and its SQLite backend
+# (sqlite_store.h). The SQL migrations in
 # schema/sql are compiled into the library, so iomd runs from any directory.
 get_filename_component(IOM_STORE_SQL_DIR
                        ${CMAKE_CURRENT_SOURCE_DIR}/../../schema/sql ABSOLUTE)
@@ -18,26 +19,31 @@ add_custom_command(
 add_library(iom_store
   codec.cc
   migrations.cc
-  read_log.cc
-  read_recalls.cc
-  read_txn.cc
+  open_store.cc
   records.cc
   sqlite.cc
-  store.cc
-  write_log.cc
-  write_txn.cc
+  sqlite_read_log.cc
+  sqlite_read_recalls.cc
+  sqlite_read_txn.cc
+  sqlite_store.cc
+  sqlite_write_log.cc
+  sqlite_write_txn.cc
   ${IOM_STORE_MIGRATIONS_CC}
 )
 target_link_libraries(iom_store
   PUBLIC iom_proto
   PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
+# The shared suite (TEST_P over test/backends.cc) and the SQLite-only tests.
 iom_test(store_test
   SOURCES
+    test/backends.cc
     test/change_seq_test.cc
     test/concurrency_test.cc
     test/migration_test.cc
+    test/open_store_test.cc
     test/recall_log_test.cc
+    test/sqlite_store_test.cc
     test/sqlite_test.cc
     test/store_log_test.cc
     test/store_test.cc

@@ -1,100 +1,90 @@
-// Store: the durable SQLite memory of iomd (tasks, instances and their keys,
-// procedures and their history, encounters, recalls, the job queue).
+// Store: the durable memory of iomd (tasks, instances and their keys,
+// procedures and their history, encounters, recalls, the job queue), as an
+// interface with one implementation per database: SqliteStore
+// (sqlite_store.h, the embedded default) and the PostgreSQL backend (pg/).
+// OpenStore (open_store.h) picks one from a database URL.
 //
-// One file in WAL mode. Writes run one at a time on a single writer
-// connection inside BEGIN IMMEDIATE; reads run on a small pool of read-only
-// connections and, thanks to WAL, proceed while a write is in progress, each
-// on a consistent snapshot. Open() applies the embedded migrations
-// (schema/sql) and refuses a database written by a newer binary.
+// What every backend guarantees (checked on each by the shared suite,
+// test/backends.h):
+// - Read runs its callback on one consistent snapshot (see txn.h).
+// - Write is atomic: every write of the callback commits, or none does.
+//   Once Write returns OK the writes are durable (as the backend's
+//   durability setting promises) and visible to every later Read, in this
+//   process and in any other process using the same database.
+// - Unique keys are enforced by the database: a clash is kConflict.
+// - kUnavailable (and kStorageFull) mean "retry later": the database is
+//   busy, unreachable or full, nothing was committed. The HTTP layer turns
+//   them into 503 + Retry-After.
+// - An exception thrown by a callback rolls the transaction back and is
+//   returned as kInternal.
+// - A Write from inside a Write on the same Store and thread is refused
+//   with kInternal (it would otherwise deadlock).
 //
-// Usage:
-//   IOM_ASSIGN_OR_RETURN(auto store, Store::Open({.path = "data/iom.db"}));
+// A Write callback may be RUN MORE THAN ONCE: a backend that retries
+// serialization failures (PostgreSQL) rolls back and calls it again. So a
+// callback must have effects only through its WriteTxn, and must reset
+// every output it captures at its start:
+//   int64_t id = 0;
 //   IOM_RETURN_IF_ERROR(store->Write([&](WriteTxn& txn) -> Status {
-//     IOM_ASSIGN_OR_RETURN(int64_t id, txn.CreateInstance(std::nullopt));
+//     IOM_ASSIGN_OR_RETURN(id, txn.CreateInstance(std::nullopt));  // resets
 //     return txn.AddExplicitKey("object_key", "mug-7", id);
 //   }));
+// Read callbacks may be re-run the same way.
 //
-// Ownership: the Store owns its connections; StoreOptions::clock must
-// outlive it. Thread-safety: all methods are safe to call concurrently from
-// any number of threads. Callbacks must not call back into the same Store
-// (a nested Write on the same thread is refused with kInternal).
+// Ownership: a Store owns its connections; the Clock it was opened with
+// must outlive it. Thread-safety: all methods are safe to call concurrently
+// from any number of threads. Callbacks must not call back into the same
+// Store.
 #ifndef IOM_SERVER_STORE_STORE_H_
 #define IOM_SERVER_STORE_STORE_H_
 
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
-#include <memory>
-#include <mutex>
 #include <string>
-#include <vector>
 
-#include "proto/clock.h"
 #include "proto/status.h"
 #include "server/store/records.h"
-#include "server/store/sqlite.h"
 #include "server/store/txn.h"
 
 namespace iom::store {
 
-struct StoreOptions {
-  std::string path;  // the database file; its directory must exist
-  // false selects synchronous=NORMAL: commits survive a process crash but
-  // the last ones may be lost on power failure.
-  bool synchronous_full = true;
-  // How long a write waits for another process's lock (an iomctl backup, a
-  // second daemon) before failing with kUnavailable.
-  int busy_timeout_ms = 5000;
-  int reader_connections = 4;  // at least 1
-  const Clock* clock = &SystemClock::Get();
-};
-
 class Store {
  public:
-  static StatusOr<std::unique_ptr<Store>> Open(const StoreOptions& options);
-  ~Store();
+  virtual ~Store() = default;
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
-  // Runs `fn` in a BEGIN IMMEDIATE transaction on the writer: COMMIT if it
-  // returns OK, ROLLBACK otherwise (and if COMMIT fails). OK means the
-  // writes are committed, and durable as configured.
-  Status Write(const std::function<Status(WriteTxn&)>& fn);
-  // Runs `fn` on a consistent snapshot, on a pooled reader. Waits for a
-  // free reader when all are busy.
-  Status Read(const std::function<Status(ReadTxn&)>& fn);
+  // Runs `fn` in a write transaction: commits if it returns OK, rolls back
+  // otherwise (and if the commit fails). OK means the writes are committed.
+  virtual Status Write(const std::function<Status(WriteTxn&)>& fn) = 0;
+  // Runs `fn` on a consistent snapshot. Waits for a free connection when
+  // all are busy (bounded by the backend's timeout: then kUnavailable).
+  virtual Status Read(const std::function<Status(ReadTxn&)>& fn) = 0;
 
-  // Writes a consistent, compacted copy of the database (VACUUM INTO) and
-  // syncs it. kConflict if `dest_path` exists. Does not block writers.
-  Status Backup(const std::string& dest_path);
-  // Copies the WAL into the database and truncates it; for graceful
-  // shutdown. kUnavailable if readers kept it from completing.
-  Status Checkpoint();
-  // "ok", or the problems found by integrity_check and foreign_key_check,
-  // one per line.
-  StatusOr<std::string> IntegrityCheck();
+  // Writes a consistent copy of the store to `dest_path` on this host, and
+  // syncs it; kConflict if `dest_path` exists. Does not block writers.
+  // SQLite: a compacted database file (VACUUM INTO). A backend that cannot
+  // (PostgreSQL: use pg_dump, docs/operations.md) returns
+  // kFailedPrecondition saying so.
+  virtual Status Backup(const std::string& dest_path) = 0;
+  // Makes everything committed so far independent of logs the backend would
+  // replay at the next open; for graceful shutdown. SQLite: copies the WAL
+  // into the database file and truncates it, kUnavailable if readers kept
+  // it from completing. Backends with nothing to do return OK.
+  virtual Status Checkpoint() = 0;
+  // "ok", or the problems the database's own consistency checks found, one
+  // per line. SQLite: integrity_check and foreign_key_check.
+  virtual StatusOr<std::string> IntegrityCheck() = 0;
 
-  int schema_version() const { return schema_version_; }
-  // Size of the database file plus its WAL, in bytes.
-  int64_t DatabaseSizeBytes() const;
-  const std::string& path() const { return options_.path; }
+  // The migration the schema is at (each backend numbers its own; the
+  // store refuses to open a schema newer than the binary).
+  virtual int schema_version() const = 0;
+  // Bytes the store takes on disk. SQLite: the file plus its WAL;
+  // PostgreSQL: pg_database_size. -1 if unknown.
+  virtual int64_t DatabaseSizeBytes() const = 0;
 
- private:
-  class ReaderLease;
-
-  explicit Store(const StoreOptions& options) : options_(options) {}
-  Status OpenConnections();
-
-  StoreOptions options_;
-  int schema_version_ = 0;
-
-  std::mutex write_mu_;  // held for the whole of a write transaction
-  std::unique_ptr<sqlite::Db> writer_;
-
-  std::mutex pool_mu_;
-  std::condition_variable pool_cv_;
-  std::vector<std::unique_ptr<sqlite::Db>> readers_;
-  std::vector<sqlite::Db*> idle_readers_;  // guarded by pool_mu_
+ protected:
+  Store() = default;
 };
 
 }  // namespace iom::store

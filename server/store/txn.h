@@ -1,17 +1,28 @@
 // ReadTxn and WriteTxn: the typed operations of the IOM store, valid inside
-// one transaction opened by Store::Read or Store::Write.
+// one transaction opened by Store::Read or Store::Write. They are interfaces;
+// each backend implements them (sqlite_txn.h, pg/).
 //
-// A ReadTxn sees one consistent snapshot of the database. A WriteTxn adds
-// the writes; they become visible to others, and durable, only when the
-// function given to Store::Write returns OK and the COMMIT succeeds; a
-// failing operation does not roll back by itself, the caller returns its
-// Status to abort the whole transaction.
+// What every backend guarantees (the shared suite, test/backends.h, checks
+// it on each of them):
+// - A ReadTxn sees one consistent snapshot of the whole store for its
+//   lifetime: writes committed meanwhile stay invisible to it.
+// - A WriteTxn adds the writes; they become visible to others, and durable,
+//   only when the function given to Store::Write returns OK and the commit
+//   succeeds, all at once or not at all. A failing operation does not roll
+//   back by itself: the caller returns its Status to abort the whole
+//   transaction.
+// - Unique keys (explicit keys, idempotency keys) are enforced by the
+//   database, store-wide: a clash is kConflict, never a second row.
+// - Ids are assigned by the store, grow, and are never reused.
 //
 // Lookups by id return kNotFound when the row is absent; Find* and
 // GetProcedure return an empty optional instead. Timestamps written here
 // come from the Store's Clock.
 //
-// Ownership: transactions are created by Store and borrow one of its
+// Default arguments are declared here, on the interface, only: callers hold
+// a ReadTxn& or WriteTxn&, and implementations do not repeat them.
+//
+// Ownership: transactions are created by a Store and borrow one of its
 // connections; they must not outlive the callback they were passed to.
 // Thread-safety: a transaction belongs to the thread running the callback.
 // The callback must not call back into the Store.
@@ -25,10 +36,8 @@
 #include <string_view>
 #include <vector>
 
-#include "proto/clock.h"
 #include "proto/status.h"
 #include "server/store/records.h"
-#include "server/store/sqlite.h"
 
 namespace iom::store {
 
@@ -43,151 +52,158 @@ class ReadTxn {
   ReadTxn& operator=(const ReadTxn&) = delete;
 
   // Tasks.
-  StatusOr<TaskRecord> GetTask(std::string_view name);
-  StatusOr<std::vector<TaskRecord>> ListTasks();  // by name
+  virtual StatusOr<TaskRecord> GetTask(std::string_view name) = 0;
+  virtual StatusOr<std::vector<TaskRecord>> ListTasks() = 0;  // by name
 
   // Instances.
-  StatusOr<InstanceRecord> GetInstance(int64_t id);
-  StatusOr<InstancePage> ListInstances(const InstanceQuery& query);
-  StatusOr<int64_t> CountEncounters(int64_t instance_id);
+  virtual StatusOr<InstanceRecord> GetInstance(int64_t id) = 0;
+  virtual StatusOr<InstancePage> ListInstances(const InstanceQuery& query) = 0;
+  virtual StatusOr<int64_t> CountEncounters(int64_t instance_id) = 0;
 
   // Keys.
-  StatusOr<std::optional<int64_t>> FindInstanceByExplicitKey(
-      std::string_view kind, std::string_view value);
-  StatusOr<std::vector<ExplicitKeyRecord>> ListExplicitKeys(
-      int64_t instance_id);
-  StatusOr<std::vector<KeyViewRecord>> ListKeyViews(int64_t instance_id);
+  virtual StatusOr<std::optional<int64_t>> FindInstanceByExplicitKey(
+      std::string_view kind, std::string_view value) = 0;
+  virtual StatusOr<std::vector<ExplicitKeyRecord>> ListExplicitKeys(
+      int64_t instance_id) = 0;
+  virtual StatusOr<std::vector<KeyViewRecord>> ListKeyViews(
+      int64_t instance_id) = 0;
   // Every key view of every instance, oldest first; for rebuilding the
   // in-memory recognition index at start.
-  Status ForEachKeyView(const KeyViewVisitor& visit);
+  virtual Status ForEachKeyView(const KeyViewVisitor& visit) = 0;
   // The change sequence of instances and key views (migration 0004): grows
   // by one with every insert, delete or replace, never goes down. A saved
   // recognition index records it to tell whether it is behind the store.
-  StatusOr<int64_t> KeyViewChangeSeq();
+  virtual StatusOr<int64_t> KeyViewChangeSeq() = 0;
   // "" if the view was stored without an image.
-  StatusOr<std::string> GetKeyViewJpeg(int64_t key_view_id);
+  virtual StatusOr<std::string> GetKeyViewJpeg(int64_t key_view_id) = 0;
   // The JPEG of the instance's oldest key view; kNotFound if it has none.
-  StatusOr<std::string> GetFirstKeyViewJpeg(int64_t instance_id);
+  virtual StatusOr<std::string> GetFirstKeyViewJpeg(int64_t instance_id) = 0;
 
   // Procedures.
-  StatusOr<std::optional<ProcedureRecord>> GetProcedure(int64_t instance_id,
-                                                        std::string_view task);
-  StatusOr<std::vector<ProcedureRecord>> ListProcedures(
-      int64_t instance_id);  // by task
+  virtual StatusOr<std::optional<ProcedureRecord>> GetProcedure(
+      int64_t instance_id, std::string_view task) = 0;
+  // By task.
+  virtual StatusOr<std::vector<ProcedureRecord>> ListProcedures(
+      int64_t instance_id) = 0;
   // Oldest first; all tasks when `task` is absent.
-  StatusOr<std::vector<HistoryRecord>> GetHistory(
-      int64_t instance_id, const std::optional<std::string>& task);
+  virtual StatusOr<std::vector<HistoryRecord>> GetHistory(
+      int64_t instance_id, const std::optional<std::string>& task) = 0;
 
   // Encounters.
-  StatusOr<EncounterRecord> GetEncounter(int64_t id);
-  StatusOr<std::optional<EncounterRecord>> FindEncounterByIdempotencyKey(
-      std::string_view key);
+  virtual StatusOr<EncounterRecord> GetEncounter(int64_t id) = 0;
+  virtual StatusOr<std::optional<EncounterRecord>>
+  FindEncounterByIdempotencyKey(std::string_view key) = 0;
   // The instance's most recent encounters, newest first.
-  StatusOr<std::vector<EncounterRecord>> ListEncounters(int64_t instance_id,
-                                                        int limit);
+  virtual StatusOr<std::vector<EncounterRecord>> ListEncounters(
+      int64_t instance_id, int limit) = 0;
   // The frames in their posted order; empty if there are none.
-  StatusOr<std::vector<std::string>> GetEncounterFrames(int64_t encounter_id);
+  virtual StatusOr<std::vector<std::string>> GetEncounterFrames(
+      int64_t encounter_id) = 0;
 
   // Recalls and jobs.
-  StatusOr<RecallRecord> GetRecall(int64_t id);
-  // Recent recalls, newest first, with what followed them (read_recalls.cc).
-  StatusOr<RecallPage> ListRecalls(const RecallQuery& query);
-  StatusOr<RecallLogEntry> GetRecallLogEntry(int64_t id);
-  StatusOr<JobRecord> GetJob(int64_t id);
+  virtual StatusOr<RecallRecord> GetRecall(int64_t id) = 0;
+  // Recent recalls, newest first, each with the first encounter posted with
+  // its id and what that encounter resolved to.
+  virtual StatusOr<RecallPage> ListRecalls(const RecallQuery& query) = 0;
+  virtual StatusOr<RecallLogEntry> GetRecallLogEntry(int64_t id) = 0;
+  virtual StatusOr<JobRecord> GetJob(int64_t id) = 0;
   // The most recently enqueued job for the encounter (of `kind`, if given).
-  StatusOr<std::optional<JobRecord>> FindJobForEncounter(
+  virtual StatusOr<std::optional<JobRecord>> FindJobForEncounter(
       int64_t encounter_id,
-      std::optional<std::string_view> kind = std::nullopt);
-  StatusOr<int64_t> CountJobs(JobState state);
+      std::optional<std::string_view> kind = std::nullopt) = 0;
+  virtual StatusOr<int64_t> CountJobs(JobState state) = 0;
 
  protected:
-  friend class Store;
-  ReadTxn(sqlite::Db& db, const Clock& clock) : db_(db), clock_(clock) {}
+  ReadTxn() = default;
+  // Transactions are destroyed by the Store that made them, never through
+  // this interface.
   ~ReadTxn() = default;
-
-  sqlite::Db& db_;
-  const Clock& clock_;
 };
 
-class WriteTxn : public ReadTxn {
+// Backends derive their WriteTxn from their ReadTxn too, hence the virtual
+// base: one ReadTxn subobject, whose reads see the transaction's writes.
+class WriteTxn : public virtual ReadTxn {
  public:
   // Tasks.
-  Status UpsertTask(std::string_view name, std::string_view json);
+  virtual Status UpsertTask(std::string_view name, std::string_view json) = 0;
 
   // Instances.
-  StatusOr<int64_t> CreateInstance(const std::optional<std::string>& label);
+  virtual StatusOr<int64_t> CreateInstance(
+      const std::optional<std::string>& label) = 0;
   // Forgets the instance with its key views, explicit keys, procedures and
   // history. Its encounters stay, with instance_id set to NULL.
-  Status DeleteInstance(int64_t id);
+  virtual Status DeleteInstance(int64_t id) = 0;
   // Sets (or, with nullopt, clears) the label; kNotFound if absent.
-  Status SetInstanceLabel(int64_t id, const std::optional<std::string>& label);
+  virtual Status SetInstanceLabel(int64_t id,
+                                  const std::optional<std::string>& label) = 0;
 
   // Keys. An empty `view_jpeg` stores the view without an image.
-  StatusOr<int64_t> AddKeyView(
+  virtual StatusOr<int64_t> AddKeyView(
       int64_t instance_id, std::string_view descriptor,
       std::string_view view_jpeg, std::optional<int64_t> encounter_id,
-      std::optional<int64_t> frame_index = std::nullopt);
+      std::optional<int64_t> frame_index = std::nullopt) = 0;
   // Replaces view `id` (descriptor, image, origin) keeping its id and its
   // instance: the recognizer's index replaces a view by id too. kNotFound if
   // there is no such view.
-  Status ReplaceKeyView(int64_t id, std::string_view descriptor,
-                        std::string_view view_jpeg,
-                        std::optional<int64_t> encounter_id,
-                        std::optional<int64_t> frame_index);
-  Status DeleteKeyView(int64_t id);
+  virtual Status ReplaceKeyView(int64_t id, std::string_view descriptor,
+                                std::string_view view_jpeg,
+                                std::optional<int64_t> encounter_id,
+                                std::optional<int64_t> frame_index) = 0;
+  virtual Status DeleteKeyView(int64_t id) = 0;
   // OK if the key already names this instance; kConflict if another.
-  Status AddExplicitKey(std::string_view kind, std::string_view value,
-                        int64_t instance_id);
+  virtual Status AddExplicitKey(std::string_view kind, std::string_view value,
+                                int64_t instance_id) = 0;
 
   // Procedures.
   // Stores `change` as the next version (1 if none), records it in the
   // history with the procedure it replaces, and returns the new current
   // record. Contradictions and ambiguity carry over unchanged.
-  StatusOr<ProcedureRecord> SetProcedure(int64_t instance_id,
-                                         const ProcedureChange& change);
+  virtual StatusOr<ProcedureRecord> SetProcedure(
+      int64_t instance_id, const ProcedureChange& change) = 0;
   // kNotFound if the instance has no procedure for `task`.
-  Status UpdateProcedureFlags(int64_t instance_id, std::string_view task,
-                              const ProcedureFlags& flags);
+  virtual Status UpdateProcedureFlags(int64_t instance_id,
+                                      std::string_view task,
+                                      const ProcedureFlags& flags) = 0;
 
   // Encounters and recalls. `encounter.id`, `frame_count` and the
   // timestamps are ignored: they are assigned here.
   // kConflict if encounter.idempotency_key is already used.
-  StatusOr<int64_t> InsertEncounter(const EncounterRecord& encounter,
-                                    const std::vector<std::string>& frames);
-  Status UpdateEncounterDistillation(int64_t id, DistillationState state,
-                                     const std::optional<Procedure>& procedure,
-                                     std::string_view detail);
-  Status SetEncounterInstance(int64_t id, std::optional<int64_t> instance_id);
+  virtual StatusOr<int64_t> InsertEncounter(
+      const EncounterRecord& encounter,
+      const std::vector<std::string>& frames) = 0;
+  virtual Status UpdateEncounterDistillation(
+      int64_t id, DistillationState state,
+      const std::optional<Procedure>& procedure, std::string_view detail) = 0;
+  virtual Status SetEncounterInstance(int64_t id,
+                                      std::optional<int64_t> instance_id) = 0;
   // `recall.id` and `created_at` are assigned here.
-  StatusOr<int64_t> InsertRecall(const RecallRecord& recall);
+  virtual StatusOr<int64_t> InsertRecall(const RecallRecord& recall) = 0;
 
   // Jobs.
-  StatusOr<int64_t> EnqueueJob(std::string_view kind, int64_t encounter_id,
-                               int64_t run_at);
+  virtual StatusOr<int64_t> EnqueueJob(std::string_view kind,
+                                       int64_t encounter_id,
+                                       int64_t run_at) = 0;
   // The queued job that has been due longest (next_run_at <= now), of one
   // of `kinds` (any kind when empty), marked running with one more attempt;
-  // empty if none is due.
-  StatusOr<std::optional<JobRecord>> ClaimNextJob(
-      int64_t now, const std::vector<std::string>& kinds = {});
+  // empty if none is due. Two transactions never claim the same job.
+  virtual StatusOr<std::optional<JobRecord>> ClaimNextJob(
+      int64_t now, const std::vector<std::string>& kinds = {}) = 0;
   // `state` must be kDone or kFailed.
-  Status FinishJob(int64_t id, JobState state, std::string_view error);
+  virtual Status FinishJob(int64_t id, JobState state,
+                           std::string_view error) = 0;
   // Back to queued, due at `next_run_at`.
-  Status RescheduleJob(int64_t id, int64_t next_run_at, std::string_view error);
+  virtual Status RescheduleJob(int64_t id, int64_t next_run_at,
+                               std::string_view error) = 0;
   // Records how far a running job has come (JobRecord::progress).
-  Status SetJobProgress(int64_t id, int64_t progress);
+  virtual Status SetJobProgress(int64_t id, int64_t progress) = 0;
   // Puts jobs left running by a crash back in the queue (of `kinds`, or all
   // when empty); returns how many.
-  StatusOr<int64_t> RequeueRunningJobs(
-      const std::vector<std::string>& kinds = {});
+  virtual StatusOr<int64_t> RequeueRunningJobs(
+      const std::vector<std::string>& kinds = {}) = 0;
 
- private:
-  friend class Store;
-  using ReadTxn::ReadTxn;
-  // Bumps updated_at; kNotFound if the instance does not exist.
-  Status TouchInstance(int64_t id);
-  // Stores the image of key view `id` (nothing when empty); returns `id`.
-  StatusOr<int64_t> PutKeyViewImage(int64_t id, std::string_view view_jpeg);
-  Status ExpectOneChange(std::string_view what, int64_t id);
+ protected:
+  WriteTxn() = default;
+  ~WriteTxn() = default;
 };
 
 }  // namespace iom::store

@@ -42,9 +42,9 @@ class ConfigPrecedenceTest : public ::testing::Test {
     return ParseCommandLine(static_cast<int>(argv.size()), argv.data());
   }
 
-  static constexpr const char* kVariables[] = {"IOM_MAX_BODY_MB",
-                                               "IOM_DATA_DIR", "IOM_LISTEN",
-                                               "IOM_CONFIG", "IOM_LOG_LEVEL"};
+  static constexpr const char* kVariables[] = {
+      "IOM_MAX_BODY_MB", "IOM_DATA_DIR",  "IOM_LISTEN",
+      "IOM_CONFIG",      "IOM_LOG_LEVEL", "IOM_DATABASE_URL"};
   std::string dir_;
 };
 
@@ -169,6 +169,25 @@ TEST_F(ConfigPrecedenceTest, PrintConfigShowsTheEffectiveValues) {
   EXPECT_NE(p.output.find("max-body-mb = 33\n"), std::string::npos) << p.output;
   EXPECT_NE(p.output.find("data-dir = /from/env\n"), std::string::npos);
   EXPECT_NE(p.output.find("config = " + file + "\n"), std::string::npos);
+}
+
+// The store follows the data dir unless --database-url names another; a
+// password in the URL never reaches the printed configuration.
+TEST_F(ConfigPrecedenceTest, DatabaseUrlDefaultsToTheDataDirAndIsRedacted) {
+  ParsedCommandLine p = Parse({"--data-dir", "/srv/iom", "--print-config"});
+  EXPECT_NE(p.output.find("database-url = sqlite:/srv/iom\n"),
+            std::string::npos)
+      << p.output;
+  EXPECT_EQ(EffectiveDatabaseUrl(p.config), "sqlite:/srv/iom");
+  ::setenv("IOM_DATABASE_URL", "postgresql://iom:s3cret@db/iom", 1);
+  p = Parse({"--print-config"});
+  EXPECT_EQ(p.config.database_url, "postgresql://iom:s3cret@db/iom");
+  EXPECT_NE(p.output.find("database-url = postgresql://iom:<redacted>@db/iom"),
+            std::string::npos)
+      << p.output;
+  EXPECT_EQ(p.output.find("s3cret"), std::string::npos);
+  p = Parse({"--database-url", "sqlite:/flag"});
+  EXPECT_EQ(EffectiveDatabaseUrl(p.config), "sqlite:/flag");
 }
 
 // DefaultConfig() takes these from the components that own them

@@ -4,6 +4,8 @@
 
 #include <filesystem>
 
+#include "server/store/sqlite_store.h"
+
 namespace iom::jobs {
 namespace {
 
@@ -35,7 +37,7 @@ class JobRunnerTest : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    store_ = *store::Store::Open(
+    store_ = *store::SqliteStore::Open(
         {.path = (dir_ / "iom.db").string(), .clock = &clock_});
     ASSERT_TRUE(
         store_

@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "proto/catalog.h"
+#include "server/store/sqlite_store.h"
 
 namespace iom::mcp {
 namespace {
@@ -23,7 +24,7 @@ class McpServerTest : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    store_ = *store::Store::Open({.path = (dir_ / "iom.db").string()});
+    store_ = *store::SqliteStore::Open({.path = (dir_ / "iom.db").string()});
     for (Task& t : *BuiltinTasks()) {
       catalog_.Put(std::move(t), memory::TaskCatalog::Origin::kBuiltin);
     }

@@ -8,6 +8,7 @@
 #include "proto/catalog.h"
 #include "server/replies/reply_json.h"
 #include "server/replies/view_json.h"
+#include "server/store/sqlite_store.h"
 #include "tests/support/scenes.h"
 
 namespace iom::memory {
@@ -34,7 +35,7 @@ class MemoryServiceTest : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
-    store_ = *store::Store::Open({.path = (dir_ / "iom.db").string()});
+    store_ = *store::SqliteStore::Open({.path = (dir_ / "iom.db").string()});
     for (Task& t : *BuiltinTasks()) {
       catalog_.Put(std::move(t), TaskCatalog::Origin::kBuiltin);
     }

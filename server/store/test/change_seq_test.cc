@@ -1,15 +1,16 @@
 // The key-view change sequence (migration 0004): every change to instances
 // or key views bumps it, a cascading delete included; it never goes down and
-// survives reopening the file.
+// survives reopening the store.
 #include <gtest/gtest.h>
 
 #include "server/store/store.h"
+#include "server/store/test/backends.h"
 #include "server/store/test/test_util.h"
 
 namespace iom::store {
 namespace {
 
-using ::iom::store::testing::TempDir;
+using KeyViewChangeSeqTest = testing::BackendTest;
 
 int64_t Seq(Store& store) {
   int64_t seq = -1;
@@ -20,14 +21,10 @@ int64_t Seq(Store& store) {
   return seq;
 }
 
-TEST(KeyViewChangeSeqTest, GrowsWithEveryChangeAndPersists) {
-  TempDir dir;
-  FakeClock clock;
+TEST_P(KeyViewChangeSeqTest, GrowsWithEveryChangeAndPersists) {
   int64_t last = 0;
   {
-    ASSERT_OK_AND_ASSIGN(
-        std::unique_ptr<Store> store,
-        Store::Open({.path = dir.File("iom.db"), .clock = &clock}));
+    Store* store = store_.get();
     last = Seq(*store);
     EXPECT_EQ(last, 0);
     int64_t instance = 0, view = 0;
@@ -58,11 +55,11 @@ TEST(KeyViewChangeSeqTest, GrowsWithEveryChangeAndPersists) {
         [](WriteTxn& txn) { return txn.UpsertTask("t", R"({"v":1})"); }));
     EXPECT_EQ(Seq(*store), last);
   }
-  ASSERT_OK_AND_ASSIGN(
-      std::unique_ptr<Store> reopened,
-      Store::Open({.path = dir.File("iom.db"), .clock = &clock}));
-  EXPECT_EQ(Seq(*reopened), last);
+  ASSERT_OK(Reopen());
+  EXPECT_EQ(Seq(*store_), last);
 }
+
+IOM_INSTANTIATE_FOR_ALL_BACKENDS(KeyViewChangeSeqTest);
 
 }  // namespace
 }  // namespace iom::store

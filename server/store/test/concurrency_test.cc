@@ -11,13 +11,13 @@
 #include <vector>
 
 #include "server/store/store.h"
+#include "server/store/test/backends.h"
 #include "server/store/test/test_util.h"
 
 namespace iom::store {
 namespace {
 
 using ::iom::store::testing::MakeEncounter;
-using ::iom::store::testing::TempDir;
 
 constexpr int kWriters = 8;
 constexpr int kPerWriter = 200;
@@ -79,14 +79,17 @@ void ReadWhileWriting(Store& store, int64_t instance,
   }
 }
 
-TEST(StoreConcurrency, ManyWritersAndReaders) {
-  TempDir dir;
-  // NORMAL keeps this test about concurrency, not about fsync speed.
-  auto opened = Store::Open({.path = dir.File("iom.db"),
-                             .synchronous_full = false,
-                             .reader_connections = 2});
-  ASSERT_OK(opened.status());
-  Store& store = **opened;
+class StoreConcurrency : public testing::BackendTest {
+ protected:
+  // Fewer read connections than reader threads: reads also wait for one.
+  void SetUp() override {
+    options_.read_connections = 2;
+    BackendTest::SetUp();
+  }
+};
+
+TEST_P(StoreConcurrency, ManyWritersAndReaders) {
+  Store& store = *store_;
   int64_t instance = 0;
   ASSERT_OK(store.Write([&](WriteTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(instance, txn.CreateInstance(std::nullopt));
@@ -124,12 +127,8 @@ TEST(StoreConcurrency, ManyWritersAndReaders) {
   EXPECT_EQ(*store.IntegrityCheck(), "ok");
 }
 
-TEST(StoreConcurrency, EachJobIsClaimedOnce) {
-  TempDir dir;
-  auto opened =
-      Store::Open({.path = dir.File("iom.db"), .synchronous_full = false});
-  ASSERT_OK(opened.status());
-  Store& store = **opened;
+TEST_P(StoreConcurrency, EachJobIsClaimedOnce) {
+  Store& store = *store_;
   constexpr int kJobs = 200;
   ASSERT_OK(store.Write([&](WriteTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(int64_t e,
@@ -170,6 +169,8 @@ TEST(StoreConcurrency, EachJobIsClaimedOnce) {
     return Status::Ok();
   }));
 }
+
+IOM_INSTANTIATE_FOR_ALL_BACKENDS(StoreConcurrency);
 
 }  // namespace
 }  // namespace iom::store

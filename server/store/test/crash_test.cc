@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "server/store/store.h"
+#include "server/store/sqlite_store.h"
 #include "server/store/test/test_util.h"
 
 namespace iom::store {
@@ -67,7 +67,7 @@ Status WriteOne(Store& store, int round, int64_t seq, int64_t instance,
 
 // The child: writes until killed. Never returns.
 [[noreturn]] void RunWriter(const std::string& path, int round, int fd) {
-  auto store = Store::Open({.path = path});
+  auto store = SqliteStore::Open({.path = path});
   if (!store.ok()) _exit(2);
   int64_t instance = 0;
   Status s = (*store)->Write([&](WriteTxn& txn) -> Status {
@@ -160,7 +160,7 @@ TEST(StoreCrash, KillNineLosesNoAcknowledgedWrite) {
     std::vector<Ack> acks = RunRound(path, round, 20 + 13 * round);
     ASSERT_GE(static_cast<int>(acks.size()), 20 + 13 * round);
     total_acked += static_cast<int64_t>(acks.size());
-    auto store = Store::Open({.path = path});
+    auto store = SqliteStore::Open({.path = path});
     ASSERT_OK(store.status());
     auto integrity = (*store)->IntegrityCheck();
     ASSERT_OK(integrity.status());

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "server/store/migrations.h"
-#include "server/store/store.h"
+#include "server/store/sqlite_store.h"
 #include "server/store/test/test_util.h"
 
 namespace iom::store {
@@ -47,7 +47,7 @@ TEST(Migrations, ValidationRejectsGaps) {
 
 TEST(Migrations, EmptyFileGetsTheWholeSchemaInWalMode) {
   TempDir dir;
-  auto store = Store::Open({.path = dir.File("iom.db")});
+  auto store = SqliteStore::Open({.path = dir.File("iom.db")});
   ASSERT_OK(store.status());
   EXPECT_EQ((*store)->schema_version(), LatestSchemaVersion());
   auto db = OpenRaw(dir.File("iom.db"));
@@ -68,14 +68,14 @@ TEST(Migrations, ReopeningKeepsDataAndVersion) {
   TempDir dir;
   int64_t id = 0;
   {
-    auto store = Store::Open({.path = dir.File("iom.db")});
+    auto store = SqliteStore::Open({.path = dir.File("iom.db")});
     ASSERT_OK(store.status());
     ASSERT_OK((*store)->Write([&](WriteTxn& txn) -> Status {
       IOM_ASSIGN_OR_RETURN(id, txn.CreateInstance("mug"));
       return Status::Ok();
     }));
   }
-  auto store = Store::Open({.path = dir.File("iom.db")});
+  auto store = SqliteStore::Open({.path = dir.File("iom.db")});
   ASSERT_OK(store.status());
   EXPECT_EQ((*store)->schema_version(), LatestSchemaVersion());
   EXPECT_OK((*store)->Read([&](ReadTxn& txn) -> Status {
@@ -93,7 +93,7 @@ TEST(Migrations, NewerDatabaseIsRefusedAndLeftAlone) {
     std::string sql = "PRAGMA user_version = " + std::to_string(newer);
     ASSERT_OK(db->Exec(sql.c_str(), "set version"));
   }
-  auto store = Store::Open({.path = dir.File("iom.db")});
+  auto store = SqliteStore::Open({.path = dir.File("iom.db")});
   ASSERT_FALSE(store.ok());
   EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
   EXPECT_NE(store.status().message().find("newer"), std::string::npos);
@@ -108,20 +108,20 @@ TEST(Migrations, ForeignDatabaseIsRefused) {
     auto db = OpenRaw(dir.File("other.db"));
     ASSERT_OK(db->Exec("CREATE TABLE photos (id INTEGER)", "create"));
   }
-  auto store = Store::Open({.path = dir.File("other.db")});
+  auto store = SqliteStore::Open({.path = dir.File("other.db")});
   EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
   {
     auto db = OpenRaw(dir.File("app.db"));
     ASSERT_OK(db->Exec("PRAGMA application_id = 42", "set id"));
   }
-  store = Store::Open({.path = dir.File("app.db")});
+  store = SqliteStore::Open({.path = dir.File("app.db")});
   EXPECT_EQ(store.status().code(), StatusCode::kFailedPrecondition);
 }
 
 TEST(Migrations, GarbageFileIsDataLoss) {
   TempDir dir;
   std::ofstream(dir.File("iom.db")) << std::string(8192, '\x7f');
-  auto store = Store::Open({.path = dir.File("iom.db")});
+  auto store = SqliteStore::Open({.path = dir.File("iom.db")});
   EXPECT_EQ(store.status().code(), StatusCode::kDataLoss)
       << store.status().ToString();
 }
@@ -149,6 +149,35 @@ TEST(Migrations, EachMigrationIsAtomic) {
   ASSERT_OK(again.status());
   EXPECT_EQ(*again, 2);
   EXPECT_EQ(TableCount(*db, "b"), 1);
+}
+
+// A database of schema 2 with a recall in it opens at the latest version;
+// the old recall reads back with empty evidence.
+TEST(RecallEvidenceMigration, OldRecallsGetEmptyEvidence) {
+  TempDir dir;
+  const std::string path = dir.File("iom.db");
+  {
+    auto db = sqlite::Db::Open(path, sqlite::DbOptions{});
+    ASSERT_OK(db.status());
+    auto v2 = EmbeddedMigrations().subspan(0, 2);
+    auto applied = ApplyMigrations(**db, v2);
+    ASSERT_OK(applied.status());
+    ASSERT_EQ(*applied, 2);
+    ASSERT_OK((*db)->Exec(
+        "INSERT INTO recalls (task, hit, kind, procedure, confidence, "
+        "created_at) VALUES ('door', 0, 'probe', '[\"push\"]', 0.2, 1)",
+        "old recall"));
+  }
+  auto store = SqliteStore::Open({.path = path});
+  ASSERT_OK(store.status());
+  EXPECT_EQ((*store)->schema_version(), LatestSchemaVersion());
+  EXPECT_OK((*store)->Read([&](ReadTxn& txn) -> Status {
+    IOM_ASSIGN_OR_RETURN(RecallPage page, txn.ListRecalls({}));
+    TXN_ASSERT(page.recalls.size() == 1u);
+    EXPECT_EQ(page.recalls[0].recall.evidence, "{}");
+    EXPECT_EQ(page.recalls[0].recall.procedure, Procedure{"push"});
+    return Status::Ok();
+  }));
 }
 
 }  // namespace

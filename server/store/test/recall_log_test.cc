@@ -3,24 +3,17 @@
 // to) and instance labels and label search.
 #include <gtest/gtest.h>
 
-#include "server/store/migrations.h"
 #include "server/store/store.h"
+#include "server/store/test/backends.h"
 #include "server/store/test/test_util.h"
 
 namespace iom::store {
 namespace {
 
 using ::iom::store::testing::MakeEncounter;
-using ::iom::store::testing::TempDir;
 
-class RecallLogTest : public ::testing::Test {
+class RecallLogTest : public testing::BackendTest {
  protected:
-  void SetUp() override {
-    auto store = Store::Open({.path = dir_.File("iom.db"), .clock = &clock_});
-    ASSERT_OK(store.status());
-    store_ = std::move(store).value();
-  }
-
   int64_t Write(const std::function<StatusOr<int64_t>(WriteTxn&)>& fn) {
     int64_t id = 0;
     EXPECT_OK(store_->Write([&](WriteTxn& txn) -> Status {
@@ -42,13 +35,9 @@ class RecallLogTest : public ::testing::Test {
     r.evidence = std::move(evidence);
     return Write([&](WriteTxn& txn) { return txn.InsertRecall(r); });
   }
-
-  TempDir dir_;
-  FakeClock clock_;
-  std::unique_ptr<Store> store_;
 };
 
-TEST_F(RecallLogTest, EvidenceRoundTrips) {
+TEST_P(RecallLogTest, EvidenceRoundTrips) {
   const int64_t id = Recall(std::nullopt, R"({"key_source":"appearance"})");
   EXPECT_OK(store_->Read([&](ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(RecallRecord got, txn.GetRecall(id));
@@ -59,7 +48,7 @@ TEST_F(RecallLogTest, EvidenceRoundTrips) {
   }));
 }
 
-TEST_F(RecallLogTest, NewestFirstPagedAndFiltered) {
+TEST_P(RecallLogTest, NewestFirstPagedAndFiltered) {
   const int64_t a = Write([](WriteTxn& t) { return t.CreateInstance("a"); });
   std::vector<int64_t> ids;
   for (int i = 0; i < 5; ++i) {
@@ -86,7 +75,7 @@ TEST_F(RecallLogTest, NewestFirstPagedAndFiltered) {
   }));
 }
 
-TEST_F(RecallLogTest, ShowsWhatTheFollowingEncounterResolvedTo) {
+TEST_P(RecallLogTest, ShowsWhatTheFollowingEncounterResolvedTo) {
   const int64_t a = Write([](WriteTxn& t) { return t.CreateInstance("a"); });
   const int64_t b = Write([](WriteTxn& t) { return t.CreateInstance("b"); });
   const int64_t recall = Recall(a);  // a hit on a ...
@@ -116,7 +105,7 @@ TEST_F(RecallLogTest, ShowsWhatTheFollowingEncounterResolvedTo) {
   }));
 }
 
-TEST_F(RecallLogTest, LabelsAreSetClearedAndSearched) {
+TEST_P(RecallLogTest, LabelsAreSetClearedAndSearched) {
   const int64_t mug =
       Write([](WriteTxn& t) { return t.CreateInstance(std::nullopt); });
   const int64_t door =
@@ -146,34 +135,7 @@ TEST_F(RecallLogTest, LabelsAreSetClearedAndSearched) {
   EXPECT_EQ(missing.code(), StatusCode::kNotFound);
 }
 
-// A database of schema 2 with a recall in it opens at the latest version;
-// the old recall reads back with empty evidence.
-TEST(RecallEvidenceMigration, OldRecallsGetEmptyEvidence) {
-  TempDir dir;
-  const std::string path = dir.File("iom.db");
-  {
-    auto db = sqlite::Db::Open(path, sqlite::DbOptions{});
-    ASSERT_OK(db.status());
-    auto v2 = EmbeddedMigrations().subspan(0, 2);
-    auto applied = ApplyMigrations(**db, v2);
-    ASSERT_OK(applied.status());
-    ASSERT_EQ(*applied, 2);
-    ASSERT_OK((*db)->Exec(
-        "INSERT INTO recalls (task, hit, kind, procedure, confidence, "
-        "created_at) VALUES ('door', 0, 'probe', '[\"push\"]', 0.2, 1)",
-        "old recall"));
-  }
-  auto store = Store::Open({.path = path});
-  ASSERT_OK(store.status());
-  EXPECT_EQ((*store)->schema_version(), LatestSchemaVersion());
-  EXPECT_OK((*store)->Read([&](ReadTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(RecallPage page, txn.ListRecalls({}));
-    TXN_ASSERT(page.recalls.size() == 1u);
-    EXPECT_EQ(page.recalls[0].recall.evidence, "{}");
-    EXPECT_EQ(page.recalls[0].recall.procedure, Procedure{"push"});
-    return Status::Ok();
-  }));
-}
+IOM_INSTANTIATE_FOR_ALL_BACKENDS(RecallLogTest);
 
 }  // namespace
 }  // namespace iom::store

@@ -5,22 +5,16 @@
 #include <cmath>
 
 #include "server/store/store.h"
+#include "server/store/test/backends.h"
 #include "server/store/test/test_util.h"
 
 namespace iom::store {
 namespace {
 
 using ::iom::store::testing::MakeEncounter;
-using ::iom::store::testing::TempDir;
 
-class StoreLogTest : public ::testing::Test {
+class StoreLogTest : public testing::BackendTest {
  protected:
-  void SetUp() override {
-    auto store = Store::Open({.path = dir_.File("iom.db"), .clock = &clock_});
-    ASSERT_OK(store.status());
-    store_ = std::move(store).value();
-  }
-
   int64_t Insert(const EncounterRecord& e,
                  const std::vector<std::string>& frames = {}) {
     int64_t id = 0;
@@ -39,13 +33,9 @@ class StoreLogTest : public ::testing::Test {
     }));
     return id;
   }
-
-  TempDir dir_;
-  FakeClock clock_;
-  std::unique_ptr<Store> store_;
 };
 
-TEST_F(StoreLogTest, EncounterRoundTrip) {
+TEST_P(StoreLogTest, EncounterRoundTrip) {
   int64_t instance = NewInstance();
   EncounterRecord e = MakeEncounter("microwave", "req-1");
   e.recall_id = 5;
@@ -83,7 +73,7 @@ TEST_F(StoreLogTest, EncounterRoundTrip) {
   }));
 }
 
-TEST_F(StoreLogTest, DuplicateIdempotencyKeyConflictsAndWritesNothing) {
+TEST_P(StoreLogTest, DuplicateIdempotencyKeyConflictsAndWritesNothing) {
   int64_t first = Insert(MakeEncounter("door", "same"), {"a"});
   Status status = store_->Write([&](WriteTxn& txn) -> Status {
     IOM_RETURN_IF_ERROR(txn.CreateInstance("side effect").status());
@@ -103,7 +93,7 @@ TEST_F(StoreLogTest, DuplicateIdempotencyKeyConflictsAndWritesNothing) {
   }));
 }
 
-TEST_F(StoreLogTest, EncounterUpdates) {
+TEST_P(StoreLogTest, EncounterUpdates) {
   int64_t instance = NewInstance();
   int64_t id = Insert(MakeEncounter("door"));
   clock_.AdvanceMs(250);
@@ -150,7 +140,7 @@ TEST_F(StoreLogTest, EncounterUpdates) {
   }));
 }
 
-TEST_F(StoreLogTest, ListAndCountEncountersOfAnInstance) {
+TEST_P(StoreLogTest, ListAndCountEncountersOfAnInstance) {
   int64_t a = NewInstance();
   int64_t b = NewInstance();
   std::vector<int64_t> ids;
@@ -174,7 +164,7 @@ TEST_F(StoreLogTest, ListAndCountEncountersOfAnInstance) {
   }));
 }
 
-TEST_F(StoreLogTest, RecallRoundTrip) {
+TEST_P(StoreLogTest, RecallRoundTrip) {
   RecallRecord r;
   r.task = "bottle";
   r.robot_id = "arm-2";
@@ -220,7 +210,7 @@ TEST_F(StoreLogTest, RecallRoundTrip) {
   }));
 }
 
-TEST_F(StoreLogTest, JobsAreClaimedWhenDueInOrder) {
+TEST_P(StoreLogTest, JobsAreClaimedWhenDueInOrder) {
   int64_t e1 = Insert(MakeEncounter("door"));
   int64_t e2 = Insert(MakeEncounter("door"));
   const int64_t now = clock_.NowMs();
@@ -263,7 +253,7 @@ TEST_F(StoreLogTest, JobsAreClaimedWhenDueInOrder) {
   }));
 }
 
-TEST_F(StoreLogTest, JobsAreClaimedByKindAndKeepTheirProgress) {
+TEST_P(StoreLogTest, JobsAreClaimedByKindAndKeepTheirProgress) {
   int64_t e1 = Insert(MakeEncounter("door"));
   const int64_t now = clock_.NowMs();
   int64_t distill = 0, views = 0;
@@ -298,7 +288,7 @@ TEST_F(StoreLogTest, JobsAreClaimedByKindAndKeepTheirProgress) {
   }));
 }
 
-TEST_F(StoreLogTest, JobsRescheduleFinishAndRequeue) {
+TEST_P(StoreLogTest, JobsRescheduleFinishAndRequeue) {
   int64_t e = Insert(MakeEncounter("door"));
   const int64_t now = clock_.NowMs();
   int64_t a = 0, b = 0;
@@ -318,11 +308,9 @@ TEST_F(StoreLogTest, JobsRescheduleFinishAndRequeue) {
     return txn.FinishJob(a, JobState::kDone, "");
   }));
   // b is left running, as if the daemon had crashed; restart requeues it.
-  store_.reset();
-  auto restarted = Store::Open({.path = dir_.File("iom.db")});
-  ASSERT_OK(restarted.status());
+  ASSERT_OK(Reopen());
   int64_t requeued = 0;
-  ASSERT_OK((*restarted)->Write([&](WriteTxn& txn) -> Status {
+  ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(requeued, txn.RequeueRunningJobs());
     EXPECT_EQ(txn.FinishJob(b, JobState::kQueued, "").code(),
               StatusCode::kInvalidArgument);
@@ -332,7 +320,7 @@ TEST_F(StoreLogTest, JobsRescheduleFinishAndRequeue) {
     return Status::Ok();
   }));
   EXPECT_EQ(requeued, 1);
-  EXPECT_OK((*restarted)->Read([&](ReadTxn& txn) -> Status {
+  EXPECT_OK(store_->Read([&](ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(JobRecord done, txn.GetJob(a));
     EXPECT_EQ(done.state, JobState::kDone);
     IOM_ASSIGN_OR_RETURN(JobRecord back, txn.GetJob(b));
@@ -341,13 +329,13 @@ TEST_F(StoreLogTest, JobsRescheduleFinishAndRequeue) {
     EXPECT_EQ(*txn.CountJobs(JobState::kRunning), 0);
     return Status::Ok();
   }));
-  ASSERT_OK((*restarted)->Write([&](WriteTxn& txn) -> Status {
+  ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(auto job, txn.ClaimNextJob(now));
     EXPECT_EQ(job->id, b);
     EXPECT_EQ(job->attempts, 2);
     return txn.FinishJob(b, JobState::kFailed, "gave up");
   }));
-  EXPECT_OK((*restarted)->Read([&](ReadTxn& txn) -> Status {
+  EXPECT_OK(store_->Read([&](ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(JobRecord failed, txn.GetJob(b));
     EXPECT_EQ(failed.state, JobState::kFailed);
     EXPECT_EQ(failed.last_error, "gave up");
@@ -373,6 +361,8 @@ TEST(Records, EnumNamesRoundTrip) {
   EXPECT_EQ(ParseJobState("paused").status().code(),
             StatusCode::kInvalidArgument);
 }
+
+IOM_INSTANTIATE_FOR_ALL_BACKENDS(StoreLogTest);
 
 }  // namespace
 }  // namespace iom::store

@@ -1,29 +1,22 @@
-// Store: tasks, instances, keys, procedures and history, transactions,
-// backup and maintenance.
+// Store, on every backend: tasks, instances, keys, procedures and history,
+// transactions.
 #include "server/store/store.h"
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
 #include <stdexcept>
 #include <thread>
 
+#include "server/store/test/backends.h"
 #include "server/store/test/test_util.h"
 
 namespace iom::store {
 namespace {
 
 using ::iom::store::testing::MakeEncounter;
-using ::iom::store::testing::TempDir;
 
-class StoreTest : public ::testing::Test {
+class StoreTest : public testing::BackendTest {
  protected:
-  void SetUp() override {
-    auto store = Store::Open({.path = dir_.File("iom.db"), .clock = &clock_});
-    ASSERT_OK(store.status());
-    store_ = std::move(store).value();
-  }
-
   int64_t NewInstance(std::optional<std::string> label = std::nullopt) {
     int64_t id = 0;
     EXPECT_OK(store_->Write([&](WriteTxn& txn) -> Status {
@@ -41,13 +34,9 @@ class StoreTest : public ::testing::Test {
     change.reason = reason;
     return change;
   }
-
-  TempDir dir_;
-  FakeClock clock_;
-  std::unique_ptr<Store> store_;
 };
 
-TEST_F(StoreTest, TasksRoundTrip) {
+TEST_P(StoreTest, TasksRoundTrip) {
   ASSERT_OK(store_->Write([](WriteTxn& txn) -> Status {
     IOM_RETURN_IF_ERROR(txn.UpsertTask("microwave", R"({"v":1})"));
     return txn.UpsertTask("door", R"({"v":1})");
@@ -67,7 +56,7 @@ TEST_F(StoreTest, TasksRoundTrip) {
   }));
 }
 
-TEST_F(StoreTest, InstancesRoundTrip) {
+TEST_P(StoreTest, InstancesRoundTrip) {
   const int64_t start = clock_.NowMs();
   int64_t a = NewInstance("red mug");
   int64_t b = NewInstance();
@@ -84,7 +73,7 @@ TEST_F(StoreTest, InstancesRoundTrip) {
   }));
 }
 
-TEST_F(StoreTest, ListInstancesPagesAndFiltersByTask) {
+TEST_P(StoreTest, ListInstancesPagesAndFiltersByTask) {
   std::vector<int64_t> ids;
   for (int i = 0; i < 5; ++i) ids.push_back(NewInstance());
   ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
@@ -118,7 +107,7 @@ TEST_F(StoreTest, ListInstancesPagesAndFiltersByTask) {
   }));
 }
 
-TEST_F(StoreTest, KeyViewsRoundTrip) {
+TEST_P(StoreTest, KeyViewsRoundTrip) {
   int64_t a = NewInstance();
   int64_t b = NewInstance();
   clock_.AdvanceMs(5);
@@ -171,7 +160,7 @@ TEST_F(StoreTest, KeyViewsRoundTrip) {
   }));
 }
 
-TEST_F(StoreTest, ReplaceKeyViewKeepsItsIdAndInstance) {
+TEST_P(StoreTest, ReplaceKeyViewKeepsItsIdAndInstance) {
   int64_t a = NewInstance();
   int64_t v = 0;
   ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
@@ -193,7 +182,7 @@ TEST_F(StoreTest, ReplaceKeyViewKeepsItsIdAndInstance) {
   }));
 }
 
-TEST_F(StoreTest, ForEachKeyViewStopsOnError) {
+TEST_P(StoreTest, ForEachKeyViewStopsOnError) {
   int64_t a = NewInstance();
   ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
     IOM_RETURN_IF_ERROR(txn.AddKeyView(a, "1", "", std::nullopt).status());
@@ -210,7 +199,7 @@ TEST_F(StoreTest, ForEachKeyViewStopsOnError) {
   EXPECT_EQ(calls, 1);
 }
 
-TEST_F(StoreTest, ExplicitKeysMapToOneInstance) {
+TEST_P(StoreTest, ExplicitKeysMapToOneInstance) {
   int64_t a = NewInstance();
   int64_t b = NewInstance();
   ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
@@ -242,7 +231,7 @@ TEST_F(StoreTest, ExplicitKeysMapToOneInstance) {
   }));
 }
 
-TEST_F(StoreTest, SetProcedureVersionsAndRecordsHistory) {
+TEST_P(StoreTest, SetProcedureVersionsAndRecordsHistory) {
   int64_t a = NewInstance();
   ProcedureRecord first, second;
   ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
@@ -299,7 +288,7 @@ TEST_F(StoreTest, SetProcedureVersionsAndRecordsHistory) {
   }));
 }
 
-TEST_F(StoreTest, ProcedureWritesNeedTheirRows) {
+TEST_P(StoreTest, ProcedureWritesNeedTheirRows) {
   int64_t a = NewInstance();
   EXPECT_EQ(
       store_
@@ -322,7 +311,7 @@ TEST_F(StoreTest, ProcedureWritesNeedTheirRows) {
             StatusCode::kInvalidArgument);
 }
 
-TEST_F(StoreTest, UpdateProcedureFlagsKeepsTheVersion) {
+TEST_P(StoreTest, UpdateProcedureFlagsKeepsTheVersion) {
   int64_t a = NewInstance();
   ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
     IOM_RETURN_IF_ERROR(
@@ -342,7 +331,7 @@ TEST_F(StoreTest, UpdateProcedureFlagsKeepsTheVersion) {
   }));
 }
 
-TEST_F(StoreTest, DeleteInstanceCascadesButKeepsEncounters) {
+TEST_P(StoreTest, DeleteInstanceCascadesButKeepsEncounters) {
   int64_t a = NewInstance();
   int64_t b = NewInstance();
   int64_t encounter = 0;
@@ -395,7 +384,7 @@ TEST_F(StoreTest, DeleteInstanceCascadesButKeepsEncounters) {
   EXPECT_EQ(*store_->IntegrityCheck(), "ok");
 }
 
-TEST_F(StoreTest, FailedWriteLeavesNothingBehind) {
+TEST_P(StoreTest, FailedWriteLeavesNothingBehind) {
   Status status = store_->Write([&](WriteTxn& txn) -> Status {
     IOM_RETURN_IF_ERROR(txn.CreateInstance("ghost").status());
     IOM_RETURN_IF_ERROR(txn.UpsertTask("ghost", "{}"));
@@ -416,7 +405,7 @@ TEST_F(StoreTest, FailedWriteLeavesNothingBehind) {
   EXPECT_GT(NewInstance(), 0);
 }
 
-TEST_F(StoreTest, NestedWriteIsRefused) {
+TEST_P(StoreTest, NestedWriteIsRefused) {
   Status inner;
   ASSERT_OK(store_->Write([&](WriteTxn&) {
     inner = store_->Write([](WriteTxn&) { return Status::Ok(); });
@@ -425,7 +414,7 @@ TEST_F(StoreTest, NestedWriteIsRefused) {
   EXPECT_EQ(inner.code(), StatusCode::kInternal);
 }
 
-TEST_F(StoreTest, ReadSeesOneSnapshot) {
+TEST_P(StoreTest, ReadSeesOneSnapshot) {
   NewInstance();
   ASSERT_OK(store_->Read([&](ReadTxn& txn) -> Status {
     IOM_ASSIGN_OR_RETURN(InstancePage before, txn.ListInstances({}));
@@ -442,80 +431,14 @@ TEST_F(StoreTest, ReadSeesOneSnapshot) {
   }));
 }
 
-TEST_F(StoreTest, ReadReturnsTheCallbacksStatus) {
+TEST_P(StoreTest, ReadReturnsTheCallbacksStatus) {
   Status status = store_->Read([](ReadTxn&) { return Status::Ok(); });
   EXPECT_OK(status);
   status = store_->Read([](ReadTxn&) { return NotFound("x"); });
   EXPECT_EQ(status.code(), StatusCode::kNotFound);
 }
 
-TEST_F(StoreTest, BackupIsAReadableCopy) {
-  int64_t a = NewInstance("mug");
-  ASSERT_OK(store_->Write([&](WriteTxn& txn) -> Status {
-    IOM_RETURN_IF_ERROR(txn.SetProcedure(a, Change("door", {"push"})).status());
-    return txn.InsertEncounter(MakeEncounter("door", "idem"), {"f0", "f1"})
-        .status();
-  }));
-  const std::string copy = dir_.File("backup.db");
-  ASSERT_OK(store_->Backup(copy));
-  EXPECT_EQ(store_->Backup(copy).code(), StatusCode::kConflict);
-  EXPECT_EQ(store_->Backup("").code(), StatusCode::kInvalidArgument);
-  auto restored = Store::Open({.path = copy});
-  ASSERT_OK(restored.status());
-  EXPECT_EQ((*restored)->schema_version(), store_->schema_version());
-  EXPECT_EQ(*(*restored)->IntegrityCheck(), "ok");
-  EXPECT_OK((*restored)->Read([&](ReadTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(InstanceRecord instance, txn.GetInstance(a));
-    EXPECT_EQ(instance.label, "mug");
-    EXPECT_EQ((*txn.GetProcedure(a, "door"))->procedure, Procedure({"push"}));
-    IOM_ASSIGN_OR_RETURN(auto e, txn.FindEncounterByIdempotencyKey("idem"));
-    EXPECT_EQ(txn.GetEncounterFrames(e->id)->size(), 2u);
-    return Status::Ok();
-  }));
-}
-
-TEST_F(StoreTest, CheckpointTruncatesTheWal) {
-  for (int i = 0; i < 20; ++i) NewInstance();
-  const std::string wal = dir_.File("iom.db-wal");
-  ASSERT_TRUE(std::filesystem::exists(wal));
-  EXPECT_GT(std::filesystem::file_size(wal), 0u);
-  EXPECT_GT(store_->DatabaseSizeBytes(), 0);
-  ASSERT_OK(store_->Checkpoint());
-  EXPECT_EQ(std::filesystem::file_size(wal), 0u);
-  EXPECT_EQ(
-      store_->DatabaseSizeBytes(),
-      static_cast<int64_t>(std::filesystem::file_size(dir_.File("iom.db"))));
-}
-
-TEST(StoreLocking, WriteIsUnavailableWhileAnotherProcessHoldsTheLock) {
-  TempDir dir;
-  auto store = Store::Open({.path = dir.File("iom.db"), .busy_timeout_ms = 20});
-  ASSERT_OK(store.status());
-  // Another connection stands in for another process (iomctl, a second
-  // daemon) holding the write lock.
-  auto other = sqlite::Db::Open(dir.File("iom.db"), sqlite::DbOptions{});
-  ASSERT_OK(other.status());
-  ASSERT_OK((*other)->Begin(sqlite::TxnMode::kImmediate));
-  auto create = [](WriteTxn& txn) {
-    return txn.CreateInstance(std::nullopt).status();
-  };
-  Status busy = (*store)->Write(create);
-  EXPECT_EQ(busy.code(), StatusCode::kUnavailable) << busy.ToString();
-  EXPECT_TRUE(IsRetryable(busy.code()));
-  // Reads go on meanwhile, and writes resume once the lock is released.
-  EXPECT_OK((*store)->Read(
-      [](ReadTxn& txn) { return txn.ListInstances({}).status(); }));
-  (*other)->Rollback();
-  EXPECT_OK((*store)->Write(create));
-}
-
-TEST_F(StoreTest, OpenRejectsBadOptions) {
-  EXPECT_EQ(Store::Open({}).status().code(), StatusCode::kInvalidArgument);
-  EXPECT_EQ(Store::Open({.path = dir_.File("x.db"), .clock = nullptr})
-                .status()
-                .code(),
-            StatusCode::kInvalidArgument);
-}
+IOM_INSTANTIATE_FOR_ALL_BACKENDS(StoreTest);
 
 }  // namespace
 }  // namespace iom::store

@@ -1,9 +1,9 @@
-// ReadTxn: tasks, instances, keys, procedures and their history.
+// SqliteReadTxn: tasks, instances, keys, procedures and their history.
 #include <algorithm>
 #include <utility>
 
 #include "server/store/codec.h"
-#include "server/store/txn.h"
+#include "server/store/sqlite_txn.h"
 
 namespace iom::store {
 namespace {
@@ -71,7 +71,7 @@ auto CollectRows(Statement& st, Decode decode)
 
 }  // namespace
 
-StatusOr<TaskRecord> ReadTxn::GetTask(std::string_view name) {
+StatusOr<TaskRecord> SqliteReadTxn::GetTask(std::string_view name) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT name, json, updated_at FROM tasks WHERE name = ?1",
@@ -82,7 +82,7 @@ StatusOr<TaskRecord> ReadTxn::GetTask(std::string_view name) {
   return TaskRecord{st.Text(0), st.Text(1), st.Int(2)};
 }
 
-StatusOr<std::vector<TaskRecord>> ReadTxn::ListTasks() {
+StatusOr<std::vector<TaskRecord>> SqliteReadTxn::ListTasks() {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT name, json, updated_at FROM tasks ORDER BY name",
@@ -92,7 +92,7 @@ StatusOr<std::vector<TaskRecord>> ReadTxn::ListTasks() {
   });
 }
 
-StatusOr<InstanceRecord> ReadTxn::GetInstance(int64_t id) {
+StatusOr<InstanceRecord> SqliteReadTxn::GetInstance(int64_t id) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("SELECT id, label, created_at, updated_at "
                                    "FROM instances WHERE id = ?1",
@@ -103,7 +103,8 @@ StatusOr<InstanceRecord> ReadTxn::GetInstance(int64_t id) {
   return InstanceFromRow(st);
 }
 
-StatusOr<InstancePage> ReadTxn::ListInstances(const InstanceQuery& query) {
+StatusOr<InstancePage> SqliteReadTxn::ListInstances(
+    const InstanceQuery& query) {
   const int limit = std::clamp(query.limit, 1, 1000);
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -135,7 +136,7 @@ StatusOr<InstancePage> ReadTxn::ListInstances(const InstanceQuery& query) {
   return page;
 }
 
-StatusOr<int64_t> ReadTxn::CountEncounters(int64_t instance_id) {
+StatusOr<int64_t> SqliteReadTxn::CountEncounters(int64_t instance_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT count(*) FROM encounters WHERE instance_id = ?1",
@@ -145,7 +146,7 @@ StatusOr<int64_t> ReadTxn::CountEncounters(int64_t instance_id) {
   return row ? st.Int(0) : 0;
 }
 
-StatusOr<std::optional<int64_t>> ReadTxn::FindInstanceByExplicitKey(
+StatusOr<std::optional<int64_t>> SqliteReadTxn::FindInstanceByExplicitKey(
     std::string_view kind, std::string_view value) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("SELECT instance_id FROM explicit_keys "
@@ -158,7 +159,7 @@ StatusOr<std::optional<int64_t>> ReadTxn::FindInstanceByExplicitKey(
   return std::optional<int64_t>(st.Int(0));
 }
 
-StatusOr<std::vector<ExplicitKeyRecord>> ReadTxn::ListExplicitKeys(
+StatusOr<std::vector<ExplicitKeyRecord>> SqliteReadTxn::ListExplicitKeys(
     int64_t instance_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st, db_.Prepare("SELECT kind, value, instance_id, created_at "
@@ -171,7 +172,7 @@ StatusOr<std::vector<ExplicitKeyRecord>> ReadTxn::ListExplicitKeys(
   });
 }
 
-StatusOr<std::vector<KeyViewRecord>> ReadTxn::ListKeyViews(
+StatusOr<std::vector<KeyViewRecord>> SqliteReadTxn::ListKeyViews(
     int64_t instance_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -181,12 +182,12 @@ StatusOr<std::vector<KeyViewRecord>> ReadTxn::ListKeyViews(
                   "list key views"));
   st.BindInt(1, instance_id);
   return CollectRows(st, [](const Statement& s) -> StatusOr<KeyViewRecord> {
-    return KeyViewRecord{s.Int(0), s.Int(1),    s.Blob(2),
+    return KeyViewRecord{s.Int(0),    s.Int(1), s.Blob(2),
                          s.OptInt(3), s.Int(4), s.OptInt(5)};
   });
 }
 
-Status ReadTxn::ForEachKeyView(const KeyViewVisitor& visit) {
+Status SqliteReadTxn::ForEachKeyView(const KeyViewVisitor& visit) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT instance_id, id, descriptor FROM instance_keys "
@@ -199,7 +200,7 @@ Status ReadTxn::ForEachKeyView(const KeyViewVisitor& visit) {
   }
 }
 
-StatusOr<int64_t> ReadTxn::KeyViewChangeSeq() {
+StatusOr<int64_t> SqliteReadTxn::KeyViewChangeSeq() {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT seq FROM key_view_change_seq WHERE id = 1",
@@ -209,7 +210,7 @@ StatusOr<int64_t> ReadTxn::KeyViewChangeSeq() {
   return st.Int(0);
 }
 
-StatusOr<std::string> ReadTxn::GetKeyViewJpeg(int64_t key_view_id) {
+StatusOr<std::string> SqliteReadTxn::GetKeyViewJpeg(int64_t key_view_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT coalesce(i.jpeg, x'') FROM instance_keys k "
@@ -224,7 +225,7 @@ StatusOr<std::string> ReadTxn::GetKeyViewJpeg(int64_t key_view_id) {
   return st.Blob(0);
 }
 
-StatusOr<std::string> ReadTxn::GetFirstKeyViewJpeg(int64_t instance_id) {
+StatusOr<std::string> SqliteReadTxn::GetFirstKeyViewJpeg(int64_t instance_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT i.jpeg FROM instance_keys k "
@@ -240,7 +241,7 @@ StatusOr<std::string> ReadTxn::GetFirstKeyViewJpeg(int64_t instance_id) {
   return st.Blob(0);
 }
 
-StatusOr<std::optional<ProcedureRecord>> ReadTxn::GetProcedure(
+StatusOr<std::optional<ProcedureRecord>> SqliteReadTxn::GetProcedure(
     int64_t instance_id, std::string_view task) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -255,7 +256,7 @@ StatusOr<std::optional<ProcedureRecord>> ReadTxn::GetProcedure(
   return std::optional<ProcedureRecord>(std::move(record));
 }
 
-StatusOr<std::vector<ProcedureRecord>> ReadTxn::ListProcedures(
+StatusOr<std::vector<ProcedureRecord>> SqliteReadTxn::ListProcedures(
     int64_t instance_id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -266,7 +267,7 @@ StatusOr<std::vector<ProcedureRecord>> ReadTxn::ListProcedures(
   return CollectRows(st, ProcedureFromRow);
 }
 
-StatusOr<std::vector<HistoryRecord>> ReadTxn::GetHistory(
+StatusOr<std::vector<HistoryRecord>> SqliteReadTxn::GetHistory(
     int64_t instance_id, const std::optional<std::string>& task) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,

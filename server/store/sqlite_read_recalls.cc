@@ -1,11 +1,11 @@
-// ReadTxn: the recall log as the operator sees it (recent recalls, newest
+// SqliteReadTxn: the recall log as the operator sees it (recent recalls, newest
 // first, each with the encounter that followed it and what that encounter
 // resolved to: a hit on A followed by an encounter on B is a false hit).
 #include <algorithm>
 #include <utility>
 
 #include "server/store/codec.h"
-#include "server/store/txn.h"
+#include "server/store/sqlite_txn.h"
 
 namespace iom::store {
 namespace {
@@ -43,7 +43,7 @@ StatusOr<RecallLogEntry> EntryFromRow(const Statement& st) {
 
 }  // namespace
 
-StatusOr<RecallLogEntry> ReadTxn::GetRecallLogEntry(int64_t id) {
+StatusOr<RecallLogEntry> SqliteReadTxn::GetRecallLogEntry(int64_t id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare(IOM_RECALL_LOG_SELECT "WHERE r.id = ?1", "get recall"));
@@ -55,7 +55,7 @@ StatusOr<RecallLogEntry> ReadTxn::GetRecallLogEntry(int64_t id) {
   return EntryFromRow(st);
 }
 
-StatusOr<RecallPage> ReadTxn::ListRecalls(const RecallQuery& query) {
+StatusOr<RecallPage> SqliteReadTxn::ListRecalls(const RecallQuery& query) {
   const int limit = std::clamp(query.limit, 1, 1000);
   IOM_ASSIGN_OR_RETURN(
       Statement st,

@@ -1,4 +1,4 @@
-#include "server/store/store.h"
+#include "server/store/sqlite_store.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,13 +10,14 @@
 #include <utility>
 
 #include "server/store/migrations.h"
+#include "server/store/sqlite_txn.h"
 
 namespace iom::store {
 namespace {
 
-// The Store whose Write is running on this thread, to refuse re-entry that
-// would otherwise deadlock on the writer mutex.
-thread_local const Store* tls_writing = nullptr;
+// The SqliteStore whose Write is running on this thread, to refuse re-entry
+// that would otherwise deadlock on the writer mutex.
+thread_local const SqliteStore* tls_writing = nullptr;
 
 Status SyncPath(const std::string& path, int flags) {
   int fd = ::open(path.c_str(), flags | O_CLOEXEC);
@@ -37,9 +38,9 @@ Status SyncPath(const std::string& path, int flags) {
 }  // namespace
 
 // Exclusive use of one idle reader connection for the lease's lifetime.
-class Store::ReaderLease {
+class SqliteStore::ReaderLease {
  public:
-  explicit ReaderLease(Store& store) : store_(store) {
+  explicit ReaderLease(SqliteStore& store) : store_(store) {
     std::unique_lock lock(store_.pool_mu_);
     store_.pool_cv_.wait(lock, [&] { return !store_.idle_readers_.empty(); });
     db_ = store_.idle_readers_.back();
@@ -58,28 +59,29 @@ class Store::ReaderLease {
   sqlite::Db& db() { return *db_; }
 
  private:
-  Store& store_;
+  SqliteStore& store_;
   sqlite::Db* db_;
 };
 
-StatusOr<std::unique_ptr<Store>> Store::Open(const StoreOptions& options) {
+StatusOr<std::unique_ptr<SqliteStore>> SqliteStore::Open(
+    const SqliteStoreOptions& options) {
   if (options.path.empty()) {
     return InvalidArgument("store: no database path given");
   }
   if (options.clock == nullptr) return InvalidArgument("store: no clock given");
-  std::unique_ptr<Store> store(new Store(options));
+  std::unique_ptr<SqliteStore> store(new SqliteStore(options));
   IOM_RETURN_IF_ERROR(store->OpenConnections());
   return store;
 }
 
-Store::~Store() {
+SqliteStore::~SqliteStore() {
   // Readers close first so that the writer, closing last, checkpoints the
   // WAL into the database file and removes it.
   readers_.clear();
   writer_.reset();
 }
 
-Status Store::OpenConnections() {
+Status SqliteStore::OpenConnections() {
   sqlite::DbOptions writer_options{
       .read_only = false,
       .synchronous_full = options_.synchronous_full,
@@ -101,27 +103,27 @@ Status Store::OpenConnections() {
   return Status::Ok();
 }
 
-Status Store::Write(const std::function<Status(WriteTxn&)>& fn) {
+Status SqliteStore::Write(const std::function<Status(WriteTxn&)>& fn) {
   if (tls_writing == this) {
     return Internal("store: Write called from inside a Write on this store");
   }
   std::lock_guard lock(write_mu_);
-  const Store* outer = std::exchange(tls_writing, this);
-  WriteTxn txn(*writer_, *options_.clock);
+  const SqliteStore* outer = std::exchange(tls_writing, this);
+  SqliteWriteTxn txn(*writer_, *options_.clock);
   Status status = sqlite::RunTransaction(*writer_, sqlite::TxnMode::kImmediate,
                                          [&] { return fn(txn); });
   tls_writing = outer;
   return status;
 }
 
-Status Store::Read(const std::function<Status(ReadTxn&)>& fn) {
+Status SqliteStore::Read(const std::function<Status(ReadTxn&)>& fn) {
   ReaderLease lease(*this);
-  ReadTxn txn(lease.db(), *options_.clock);
+  SqliteReadTxn txn(lease.db(), *options_.clock);
   return sqlite::RunTransaction(lease.db(), sqlite::TxnMode::kDeferred,
                                 [&] { return fn(txn); });
 }
 
-Status Store::Backup(const std::string& dest_path) {
+Status SqliteStore::Backup(const std::string& dest_path) {
   if (dest_path.empty()) return InvalidArgument("store: backup: no path given");
   std::error_code ec;
   if (std::filesystem::exists(dest_path, ec) || ec) {
@@ -141,7 +143,7 @@ Status Store::Backup(const std::string& dest_path) {
   return SyncPath(dir.empty() ? "." : dir, O_RDONLY | O_DIRECTORY);
 }
 
-Status Store::Checkpoint() {
+Status SqliteStore::Checkpoint() {
   if (tls_writing == this) {
     return Internal("store: Checkpoint called from inside a Write");
   }
@@ -156,7 +158,7 @@ Status Store::Checkpoint() {
   return Status::Ok();
 }
 
-StatusOr<std::string> Store::IntegrityCheck() {
+StatusOr<std::string> SqliteStore::IntegrityCheck() {
   ReaderLease lease(*this);
   std::string problems;
   {
@@ -189,7 +191,7 @@ StatusOr<std::string> Store::IntegrityCheck() {
   return problems;
 }
 
-int64_t Store::DatabaseSizeBytes() const {
+int64_t SqliteStore::DatabaseSizeBytes() const {
   int64_t total = 0;
   for (const std::string& file : {options_.path, options_.path + "-wal"}) {
     std::error_code ec;

@@ -1,14 +1,14 @@
-// WriteTxn: tasks, instances, keys and procedures.
+// SqliteWriteTxn: tasks, instances, keys and procedures.
 #include <utility>
 
 #include "server/store/codec.h"
-#include "server/store/txn.h"
+#include "server/store/sqlite_txn.h"
 
 namespace iom::store {
 
 using sqlite::Statement;
 
-Status WriteTxn::TouchInstance(int64_t id) {
+Status SqliteWriteTxn::TouchInstance(int64_t id) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("UPDATE instances SET updated_at = ?2 WHERE id = ?1",
@@ -19,12 +19,13 @@ Status WriteTxn::TouchInstance(int64_t id) {
   return ExpectOneChange("instance", id);
 }
 
-Status WriteTxn::ExpectOneChange(std::string_view what, int64_t id) {
+Status SqliteWriteTxn::ExpectOneChange(std::string_view what, int64_t id) {
   if (db_.Changes() == 1) return Status::Ok();
   return NotFound(std::string(what) + " " + std::to_string(id) + " not found");
 }
 
-Status WriteTxn::UpsertTask(std::string_view name, std::string_view json) {
+Status SqliteWriteTxn::UpsertTask(std::string_view name,
+                                  std::string_view json) {
   if (name.empty()) return InvalidArgument("store: task name is empty");
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -38,7 +39,7 @@ Status WriteTxn::UpsertTask(std::string_view name, std::string_view json) {
   return st.Run();
 }
 
-StatusOr<int64_t> WriteTxn::CreateInstance(
+StatusOr<int64_t> SqliteWriteTxn::CreateInstance(
     const std::optional<std::string>& label) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -51,7 +52,7 @@ StatusOr<int64_t> WriteTxn::CreateInstance(
   return db_.LastInsertRowId();
 }
 
-Status WriteTxn::DeleteInstance(int64_t id) {
+Status SqliteWriteTxn::DeleteInstance(int64_t id) {
   // Keys, procedures and history go by ON DELETE CASCADE; encounters keep
   // their rows with instance_id set to NULL (see 0001_initial.sql).
   IOM_ASSIGN_OR_RETURN(
@@ -62,8 +63,8 @@ Status WriteTxn::DeleteInstance(int64_t id) {
   return ExpectOneChange("instance", id);
 }
 
-Status WriteTxn::SetInstanceLabel(int64_t id,
-                                  const std::optional<std::string>& label) {
+Status SqliteWriteTxn::SetInstanceLabel(
+    int64_t id, const std::optional<std::string>& label) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("UPDATE instances SET label = ?2, updated_at = ?3 "
@@ -76,11 +77,10 @@ Status WriteTxn::SetInstanceLabel(int64_t id,
   return ExpectOneChange("instance", id);
 }
 
-StatusOr<int64_t> WriteTxn::AddKeyView(int64_t instance_id,
-                                       std::string_view descriptor,
-                                       std::string_view view_jpeg,
-                                       std::optional<int64_t> encounter_id,
-                                       std::optional<int64_t> frame_index) {
+StatusOr<int64_t> SqliteWriteTxn::AddKeyView(
+    int64_t instance_id, std::string_view descriptor,
+    std::string_view view_jpeg, std::optional<int64_t> encounter_id,
+    std::optional<int64_t> frame_index) {
   IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
   int64_t id = 0;
   {
@@ -101,10 +101,10 @@ StatusOr<int64_t> WriteTxn::AddKeyView(int64_t instance_id,
   return PutKeyViewImage(id, view_jpeg);
 }
 
-Status WriteTxn::ReplaceKeyView(int64_t id, std::string_view descriptor,
-                                std::string_view view_jpeg,
-                                std::optional<int64_t> encounter_id,
-                                std::optional<int64_t> frame_index) {
+Status SqliteWriteTxn::ReplaceKeyView(int64_t id, std::string_view descriptor,
+                                      std::string_view view_jpeg,
+                                      std::optional<int64_t> encounter_id,
+                                      std::optional<int64_t> frame_index) {
   {
     IOM_ASSIGN_OR_RETURN(
         Statement st,
@@ -132,8 +132,8 @@ Status WriteTxn::ReplaceKeyView(int64_t id, std::string_view descriptor,
   return PutKeyViewImage(id, view_jpeg).status();
 }
 
-StatusOr<int64_t> WriteTxn::PutKeyViewImage(int64_t id,
-                                            std::string_view view_jpeg) {
+StatusOr<int64_t> SqliteWriteTxn::PutKeyViewImage(int64_t id,
+                                                  std::string_view view_jpeg) {
   if (view_jpeg.empty()) return id;
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -146,7 +146,7 @@ StatusOr<int64_t> WriteTxn::PutKeyViewImage(int64_t id,
   return id;
 }
 
-Status WriteTxn::DeleteKeyView(int64_t id) {
+Status SqliteWriteTxn::DeleteKeyView(int64_t id) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("DELETE FROM instance_keys WHERE id = ?1",
                                    "delete key view"));
@@ -155,8 +155,9 @@ Status WriteTxn::DeleteKeyView(int64_t id) {
   return ExpectOneChange("key view", id);
 }
 
-Status WriteTxn::AddExplicitKey(std::string_view kind, std::string_view value,
-                                int64_t instance_id) {
+Status SqliteWriteTxn::AddExplicitKey(std::string_view kind,
+                                      std::string_view value,
+                                      int64_t instance_id) {
   IOM_ASSIGN_OR_RETURN(std::optional<int64_t> owner,
                        FindInstanceByExplicitKey(kind, value));
   if (owner == instance_id) return Status::Ok();
@@ -238,7 +239,7 @@ Status WriteHistory(sqlite::Db& db, const ProcedureWrite& w,
 
 }  // namespace
 
-StatusOr<ProcedureRecord> WriteTxn::SetProcedure(
+StatusOr<ProcedureRecord> SqliteWriteTxn::SetProcedure(
     int64_t instance_id, const ProcedureChange& change) {
   if (change.task.empty()) return InvalidArgument("store: task is empty");
   IOM_RETURN_IF_ERROR(TouchInstance(instance_id));
@@ -259,9 +260,9 @@ StatusOr<ProcedureRecord> WriteTxn::SetProcedure(
   return std::move(*updated);
 }
 
-Status WriteTxn::UpdateProcedureFlags(int64_t instance_id,
-                                      std::string_view task,
-                                      const ProcedureFlags& flags) {
+Status SqliteWriteTxn::UpdateProcedureFlags(int64_t instance_id,
+                                            std::string_view task,
+                                            const ProcedureFlags& flags) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("UPDATE procedures SET contradictions = ?3, ambiguous = ?4, "

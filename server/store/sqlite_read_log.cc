@@ -1,9 +1,9 @@
-// ReadTxn: encounters, recalls and jobs.
+// SqliteReadTxn: encounters, recalls and jobs.
 #include <algorithm>
 #include <utility>
 
 #include "server/store/codec.h"
-#include "server/store/txn.h"
+#include "server/store/sqlite_txn.h"
 
 namespace iom::store {
 namespace {
@@ -70,7 +70,7 @@ Status Missing(std::string_view what, int64_t id) {
 
 }  // namespace
 
-StatusOr<EncounterRecord> ReadTxn::GetEncounter(int64_t id) {
+StatusOr<EncounterRecord> SqliteReadTxn::GetEncounter(int64_t id) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("SELECT " IOM_ENCOUNTER_COLUMNS
                                    " FROM encounters WHERE id = ?1",
@@ -82,8 +82,8 @@ StatusOr<EncounterRecord> ReadTxn::GetEncounter(int64_t id) {
   return std::move(*record);
 }
 
-StatusOr<std::optional<EncounterRecord>> ReadTxn::FindEncounterByIdempotencyKey(
-    std::string_view key) {
+StatusOr<std::optional<EncounterRecord>>
+SqliteReadTxn::FindEncounterByIdempotencyKey(std::string_view key) {
   IOM_ASSIGN_OR_RETURN(
       Statement st, db_.Prepare("SELECT " IOM_ENCOUNTER_COLUMNS
                                 " FROM encounters WHERE idempotency_key = ?1",
@@ -92,7 +92,7 @@ StatusOr<std::optional<EncounterRecord>> ReadTxn::FindEncounterByIdempotencyKey(
   return OptionalRow(st, EncounterFromRow);
 }
 
-StatusOr<std::vector<EncounterRecord>> ReadTxn::ListEncounters(
+StatusOr<std::vector<EncounterRecord>> SqliteReadTxn::ListEncounters(
     int64_t instance_id, int limit) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("SELECT " IOM_ENCOUNTER_COLUMNS
@@ -110,7 +110,7 @@ StatusOr<std::vector<EncounterRecord>> ReadTxn::ListEncounters(
   }
 }
 
-StatusOr<std::vector<std::string>> ReadTxn::GetEncounterFrames(
+StatusOr<std::vector<std::string>> SqliteReadTxn::GetEncounterFrames(
     int64_t encounter_id) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("SELECT image FROM encounter_frames "
@@ -125,12 +125,12 @@ StatusOr<std::vector<std::string>> ReadTxn::GetEncounterFrames(
   }
 }
 
-StatusOr<RecallRecord> ReadTxn::GetRecall(int64_t id) {
+StatusOr<RecallRecord> SqliteReadTxn::GetRecall(int64_t id) {
   IOM_ASSIGN_OR_RETURN(RecallLogEntry entry, GetRecallLogEntry(id));
   return std::move(entry.recall);
 }
 
-StatusOr<JobRecord> ReadTxn::GetJob(int64_t id) {
+StatusOr<JobRecord> SqliteReadTxn::GetJob(int64_t id) {
   IOM_ASSIGN_OR_RETURN(Statement st, db_.Prepare("SELECT " IOM_JOB_COLUMNS
                                                  " FROM jobs WHERE id = ?1",
                                                  "get job"));
@@ -141,7 +141,7 @@ StatusOr<JobRecord> ReadTxn::GetJob(int64_t id) {
   return std::move(*record);
 }
 
-StatusOr<std::optional<JobRecord>> ReadTxn::FindJobForEncounter(
+StatusOr<std::optional<JobRecord>> SqliteReadTxn::FindJobForEncounter(
     int64_t encounter_id, std::optional<std::string_view> kind) {
   IOM_ASSIGN_OR_RETURN(Statement st,
                        db_.Prepare("SELECT " IOM_JOB_COLUMNS
@@ -158,7 +158,7 @@ StatusOr<std::optional<JobRecord>> ReadTxn::FindJobForEncounter(
   return OptionalRow(st, JobFromRow);
 }
 
-StatusOr<int64_t> ReadTxn::CountJobs(JobState state) {
+StatusOr<int64_t> SqliteReadTxn::CountJobs(JobState state) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("SELECT count(*) FROM jobs WHERE state = ?1", "count jobs"));

@@ -1,9 +1,9 @@
-// WriteTxn: encounters, recalls and jobs.
+// SqliteWriteTxn: encounters, recalls and jobs.
 #include <nlohmann/json.hpp>
 #include <utility>
 
 #include "server/store/codec.h"
-#include "server/store/txn.h"
+#include "server/store/sqlite_txn.h"
 
 namespace iom::store {
 namespace {
@@ -40,7 +40,8 @@ Status InsertFrames(sqlite::Db& db, int64_t encounter_id,
 // Binds `kinds` as a JSON array for "kind IN (SELECT value FROM
 // json_each(?))", or NULL (any kind) when empty: one statement text, so the
 // statement cache holds it once whatever the kinds.
-void BindKinds(Statement& st, int index, const std::vector<std::string>& kinds) {
+void BindKinds(Statement& st, int index,
+               const std::vector<std::string>& kinds) {
   if (kinds.empty()) {
     st.BindNull(index);
     return;
@@ -50,7 +51,7 @@ void BindKinds(Statement& st, int index, const std::vector<std::string>& kinds) 
 
 }  // namespace
 
-StatusOr<int64_t> WriteTxn::InsertEncounter(
+StatusOr<int64_t> SqliteWriteTxn::InsertEncounter(
     const EncounterRecord& e, const std::vector<std::string>& frames) {
   if (e.task.empty()) return InvalidArgument("store: encounter has no task");
   if (e.idempotency_key) {
@@ -91,7 +92,7 @@ StatusOr<int64_t> WriteTxn::InsertEncounter(
   return id;
 }
 
-Status WriteTxn::UpdateEncounterDistillation(
+Status SqliteWriteTxn::UpdateEncounterDistillation(
     int64_t id, DistillationState state,
     const std::optional<Procedure>& procedure, std::string_view detail) {
   IOM_ASSIGN_OR_RETURN(
@@ -112,8 +113,8 @@ Status WriteTxn::UpdateEncounterDistillation(
   return ExpectOneChange("encounter", id);
 }
 
-Status WriteTxn::SetEncounterInstance(int64_t id,
-                                      std::optional<int64_t> instance_id) {
+Status SqliteWriteTxn::SetEncounterInstance(
+    int64_t id, std::optional<int64_t> instance_id) {
   if (instance_id) IOM_RETURN_IF_ERROR(GetInstance(*instance_id).status());
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -127,7 +128,7 @@ Status WriteTxn::SetEncounterInstance(int64_t id,
   return ExpectOneChange("encounter", id);
 }
 
-StatusOr<int64_t> WriteTxn::InsertRecall(const RecallRecord& r) {
+StatusOr<int64_t> SqliteWriteTxn::InsertRecall(const RecallRecord& r) {
   if (r.task.empty()) return InvalidArgument("store: recall has no task");
   IOM_ASSIGN_OR_RETURN(
       Statement st,
@@ -151,8 +152,9 @@ StatusOr<int64_t> WriteTxn::InsertRecall(const RecallRecord& r) {
   return db_.LastInsertRowId();
 }
 
-StatusOr<int64_t> WriteTxn::EnqueueJob(std::string_view kind,
-                                       int64_t encounter_id, int64_t run_at) {
+StatusOr<int64_t> SqliteWriteTxn::EnqueueJob(std::string_view kind,
+                                             int64_t encounter_id,
+                                             int64_t run_at) {
   if (kind.empty()) return InvalidArgument("store: job kind is empty");
   IOM_RETURN_IF_ERROR(CheckEncounterExists(db_, encounter_id));
   IOM_ASSIGN_OR_RETURN(
@@ -169,7 +171,7 @@ StatusOr<int64_t> WriteTxn::EnqueueJob(std::string_view kind,
   return db_.LastInsertRowId();
 }
 
-StatusOr<std::optional<JobRecord>> WriteTxn::ClaimNextJob(
+StatusOr<std::optional<JobRecord>> SqliteWriteTxn::ClaimNextJob(
     int64_t now, const std::vector<std::string>& kinds) {
   int64_t id = 0;
   {
@@ -198,7 +200,8 @@ StatusOr<std::optional<JobRecord>> WriteTxn::ClaimNextJob(
   return std::optional<JobRecord>(std::move(job));
 }
 
-Status WriteTxn::FinishJob(int64_t id, JobState state, std::string_view error) {
+Status SqliteWriteTxn::FinishJob(int64_t id, JobState state,
+                                 std::string_view error) {
   if (state != JobState::kDone && state != JobState::kFailed) {
     return InvalidArgument("store: a job finishes as done or failed, not " +
                            std::string(ToString(state)));
@@ -215,8 +218,8 @@ Status WriteTxn::FinishJob(int64_t id, JobState state, std::string_view error) {
   return ExpectOneChange("job", id);
 }
 
-Status WriteTxn::RescheduleJob(int64_t id, int64_t next_run_at,
-                               std::string_view error) {
+Status SqliteWriteTxn::RescheduleJob(int64_t id, int64_t next_run_at,
+                                     std::string_view error) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
       db_.Prepare("UPDATE jobs SET state = 'queued', next_run_at = ?2, "
@@ -230,11 +233,12 @@ Status WriteTxn::RescheduleJob(int64_t id, int64_t next_run_at,
   return ExpectOneChange("job", id);
 }
 
-Status WriteTxn::SetJobProgress(int64_t id, int64_t progress) {
+Status SqliteWriteTxn::SetJobProgress(int64_t id, int64_t progress) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
-      db_.Prepare("UPDATE jobs SET progress = ?2, updated_at = ?3 WHERE id = ?1",
-                  "set job progress"));
+      db_.Prepare(
+          "UPDATE jobs SET progress = ?2, updated_at = ?3 WHERE id = ?1",
+          "set job progress"));
   st.BindInt(1, id);
   st.BindInt(2, progress);
   st.BindInt(3, clock_.NowMs());
@@ -242,7 +246,7 @@ Status WriteTxn::SetJobProgress(int64_t id, int64_t progress) {
   return ExpectOneChange("job", id);
 }
 
-StatusOr<int64_t> WriteTxn::RequeueRunningJobs(
+StatusOr<int64_t> SqliteWriteTxn::RequeueRunningJobs(
     const std::vector<std::string>& kinds) {
   IOM_ASSIGN_OR_RETURN(
       Statement st,
