@@ -16,12 +16,16 @@ add_custom_command(
   COMMENT "Embedding SQL migrations"
   VERBATIM)
 
+find_package(OpenSSL REQUIRED)  # SHA-256 of the copy checksums (copy.cc)
 add_library(iom_store
   codec.cc
+  copy.cc
   migrations.cc
   open_store.cc
   records.cc
+  rows.cc
   sqlite.cc
+  sqlite_copy.cc
   sqlite_read_log.cc
   sqlite_read_recalls.cc
   sqlite_read_txn.cc
@@ -32,7 +36,7 @@ add_library(iom_store
 )
 target_link_libraries(iom_store
   PUBLIC iom_proto
-  PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json)
+  PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json OpenSSL::Crypto)
 
 # The shared suite (TEST_P over test/backends.cc) and the SQLite-only tests.
 iom_test(store_test
@@ -40,6 +44,7 @@ iom_test(store_test
     test/backends.cc
     test/change_seq_test.cc
     test/concurrency_test.cc
+    test/copy_test.cc
     test/migration_test.cc
     test/open_store_test.cc
     test/recall_log_test.cc

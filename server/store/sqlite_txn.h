@@ -64,6 +64,8 @@ class SqliteReadTxn : public virtual ReadTxn {
   StatusOr<std::optional<JobRecord>> FindJobForEncounter(
       int64_t encounter_id, std::optional<std::string_view> kind) override;
   StatusOr<int64_t> CountJobs(JobState state) override;
+  // sqlite_copy.cc.
+  Status ExportRows(const TableSpec& table, const RowVisitor& visit) override;
 
  protected:
   sqlite::Db& db_;
@@ -117,6 +119,8 @@ class SqliteWriteTxn final : public WriteTxn, public SqliteReadTxn {
   Status SetJobProgress(int64_t id, int64_t progress) override;
   StatusOr<int64_t> RequeueRunningJobs(
       const std::vector<std::string>& kinds) override;
+  StatusOr<int64_t> ImportRows(const TableSpec& table,
+                               const std::vector<Row>& rows) override;
 
  private:
   // Bumps updated_at; kNotFound if the instance does not exist.
@@ -124,6 +128,8 @@ class SqliteWriteTxn final : public WriteTxn, public SqliteReadTxn {
   // Stores the image of key view `id` (nothing when empty); returns `id`.
   StatusOr<int64_t> PutKeyViewImage(int64_t id, std::string_view view_jpeg);
   Status ExpectOneChange(std::string_view what, int64_t id);
+  // One row of "id_sequences" into sqlite_sequence; 1 if it changed it.
+  StatusOr<int64_t> ImportIdSequence(const Row& row);
 };
 
 }  // namespace iom::store

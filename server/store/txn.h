@@ -38,6 +38,7 @@
 
 #include "proto/status.h"
 #include "server/store/records.h"
+#include "server/store/rows.h"
 
 namespace iom::store {
 
@@ -112,6 +113,13 @@ class ReadTxn {
       int64_t encounter_id,
       std::optional<std::string_view> kind = std::nullopt) = 0;
   virtual StatusOr<int64_t> CountJobs(JobState state) = 0;
+
+  // Table-level copy (rows.h, copy.h): every row of `table`, one of
+  // CopyTables(), with each cell as its column's type. Any order (the copy
+  // sorts by primary key itself). kInvalidArgument for a table not in the
+  // catalog.
+  virtual Status ExportRows(const TableSpec& table,
+                            const RowVisitor& visit) = 0;
 
  protected:
   ReadTxn() = default;
@@ -200,6 +208,17 @@ class WriteTxn : public virtual ReadTxn {
   // when empty); returns how many.
   virtual StatusOr<int64_t> RequeueRunningJobs(
       const std::vector<std::string>& kinds = {}) = 0;
+
+  // Table-level copy: upserts `rows` of `table` (as ExportRows gives them)
+  // by primary key, keeping their ids, and returns how many rows it
+  // inserted or changed; a row equal to the stored one is left untouched
+  // (0 changes, no trigger, no change-sequence bump), so re-running a copy
+  // is a no-op. Rows of "id_sequences" set the table's id generator to the
+  // given last id; "key_view_change_seq" sets the change sequence. A clash
+  // on another unique key (an idempotency key held by another row) is
+  // kConflict.
+  virtual StatusOr<int64_t> ImportRows(const TableSpec& table,
+                                       const std::vector<Row>& rows) = 0;
 
  protected:
   WriteTxn() = default;
