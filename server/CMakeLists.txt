@@ -1,4 +1,4 @@
-add_library(iom_daemon config.cc daemon.cc index_keeper.cc)
+add_library(iom_daemon config.cc daemon.cc index_keeper.cc migrate.cc)
 target_compile_definitions(iom_daemon PUBLIC IOM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(iom_daemon
   PUBLIC iom_proto
@@ -8,6 +8,12 @@ target_link_libraries(iom_daemon
 add_executable(iomd main.cc)
 target_link_libraries(iomd PRIVATE iom_daemon spdlog::spdlog)
 install(TARGETS iomd RUNTIME DESTINATION bin)
+
+# `iomd migrate` on real SQLite directories.
+iom_test(migrate_test
+  SOURCES test/migrate_test.cc
+  LIBS iom_daemon iom_store
+  LABELS unit)
 
 # Configuration precedence (flags > IOM_* > config file) on the real parser.
 iom_test(config_test

@@ -1,4 +1,5 @@
-// iomd: the IOM memory daemon. `iomd --help` lists every option.
+// iomd: the IOM memory daemon. `iomd --help` lists every option;
+// `iomd migrate --help` the store copy (server/migrate.h).
 #include <malloc.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
@@ -6,9 +7,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <string_view>
 
 #include "server/config.h"
 #include "server/daemon.h"
+#include "server/migrate.h"
 
 int main(int argc, char** argv) {
   // glibc gives threads that allocate at once their own arenas (up to 8
@@ -16,6 +19,10 @@ int main(int argc, char** argv) {
   // large bodies, RSS climbed to the sum of every arena's peak. A few
   // arenas keep lock contention low; MALLOC_ARENA_MAX overrides.
   if (!std::getenv("MALLOC_ARENA_MAX")) mallopt(M_ARENA_MAX, 4);
+  if (argc > 1 && std::string_view(argv[1]) == "migrate") {
+    spdlog::set_level(spdlog::level::warn);
+    return iom::daemon::RunMigrate(argc - 1, argv + 1, std::cout, std::cerr);
+  }
   iom::daemon::ParsedCommandLine parsed =
       iom::daemon::ParseCommandLine(argc, argv);
   if (parsed.exit_code) {
