@@ -50,6 +50,7 @@ add_executable(iomctl
   iomctl/instances.cc
   iomctl/tasks.cc
   iomctl/service.cc
+  iomctl/migrate.cc
   iomctl/output.cc)
 target_link_libraries(iomctl PRIVATE iom_client CLI11::CLI11
   nlohmann_json::nlohmann_json)

@@ -4,9 +4,13 @@
 //
 // --server defaults to $IOM_SERVER, else http://127.0.0.1:8080; --token to
 // $IOM_TOKEN. The token is sent as a bearer credential and never printed.
+//
+//   iomctl migrate --from URL --to URL    runs `iomd migrate` (migrate.h)
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string_view>
 
+#include "client/iomctl/migrate.h"
 #include "client/iomctl/output.h"
 
 namespace {
@@ -56,9 +60,16 @@ iom::client::ClientOptions MakeOptions(const Globals& g) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Not a REST command: the store copy runs in iomd, with its own options.
+  if (argc > 1 && std::string_view(argv[1]) == "migrate") {
+    return iom::ctl::ExecIomdMigrate(argc - 1, argv + 1);
+  }
   CLI::App app{"iomctl: inspect and administer an iomd memory daemon"};
   app.fallthrough();  // --json and --server also after the subcommand
   app.require_subcommand(1);
+  app.footer(
+      "iomctl migrate --from URL --to URL: copy a store and verify it (runs "
+      "iomd migrate; iomctl migrate --help)");
   Globals globals;
   AddGlobals(app, globals);
   iom::ctl::Action action;

@@ -197,6 +197,28 @@ TEST_F(IomctlTest, RecallTasksBackup) {
       << backup.out;
 }
 
+// iomctl migrate runs the iomd beside it: the daemon's SQLite memory (read
+// on a snapshot while it serves) copied into a fresh directory, verified,
+// and the copy opens with the same instances.
+TEST_F(IomctlTest, MigrateCopiesTheDaemonsStore) {
+  const std::string dir = testing::MakeTempDir();
+  const std::vector<std::string> args = {"migrate", "--from",
+                                         "sqlite:" + daemon_->data_dir(),
+                                         "--to", "sqlite:" + dir + "/copy"};
+  ProcessResult first = Iomctl(args);
+  ASSERT_EQ(first.exit_code, 0) << first.out << first.err;
+  EXPECT_NE(first.out.find("migrate: OK"), std::string::npos) << first.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/copy/iom.db"));
+  ProcessResult again = Iomctl(args);
+  EXPECT_EQ(again.exit_code, 0) << again.out << again.err;
+  EXPECT_NE(again.out.find(" 0 rows written"), std::string::npos) << again.out;
+  EXPECT_EQ(Iomctl({"migrate", "--to", "sqlite:" + dir}).exit_code, 2);
+  ProcessResult help = Iomctl({"migrate", "--help"});
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--verify-only"), std::string::npos) << help.out;
+  std::filesystem::remove_all(dir);
+}
+
 TEST(IomctlAuth, TokenFromEnvironmentIsUsedAndNeverPrinted) {
   std::string error;
   auto daemon =
