@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -64,11 +65,29 @@ StatusOr<std::unique_ptr<store::Store>> Open(const std::string& role,
   return std::move(opened).value();
 }
 
+// A mistyped sqlite:DIR source would otherwise be created empty and
+// "copied" with every table verified.
+Status CheckSourceExists(const std::string& url) {
+  auto parsed = store::ParseDatabaseUrl(url);
+  if (!parsed.ok() || parsed->kind != store::DatabaseUrl::Kind::kSqlite) {
+    return Status::Ok();  // OpenStore reports it
+  }
+  const std::string file =
+      parsed->sqlite_dir + "/" + std::string(store::kSqliteFileName);
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec)) return Status::Ok();
+  return NotFound("--from " + url + ": no store (" + file + ")");
+}
+
 }  // namespace
 
 int RunMigrate(int argc, char** argv, std::ostream& out, std::ostream& err) {
   MigrateArgs args;
   if (auto code = Parse(argc, argv, &args, out, err)) return *code;
+  if (Status s = CheckSourceExists(args.from); !s.ok()) {
+    err << "iomd migrate: " << s.ToString() << "\n";
+    return 1;
+  }
   out << "iomd migrate: from " << store::RedactDatabaseUrl(args.from) << " to "
       << store::RedactDatabaseUrl(args.to)
       << (args.verify_only ? " (verify only)" : "") << "\n";

@@ -117,6 +117,12 @@ TEST_F(MigrateTest, UsageErrorsExitTwoAndPasswordsAreNotPrinted) {
   EXPECT_EQ(Migrate({"--from", from_}).code, 2);  // no --to
   EXPECT_EQ(Migrate({"--from", from_, "--to", from_}).code, 2);
   EXPECT_EQ(Migrate({"--from", "mysql://x", "--to", to_}).code, 1);
+  // A source directory without a store is not created and "copied".
+  MigrateRun missing =
+      Migrate({"--from", "sqlite:" + dir_ + "/typo", "--to", to_});
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("no store"), std::string::npos) << missing.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/typo"));
   // A target that cannot be opened: the error names it without its
   // password.
   MigrateRun run = Migrate(
