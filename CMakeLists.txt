@@ -81,6 +81,8 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 # QR decoding (server/recog/qr.cc): Debian's zbar (libzbar-dev), small, where
 # OpenCV's contrib decoder would bring Qt, HDF5 and Tesseract into the image.
 pkg_check_modules(ZBAR REQUIRED IMPORTED_TARGET zbar)
+# The PostgreSQL backend of the store (server/store/pg): Debian's libpq-dev.
+pkg_check_modules(PQ REQUIRED IMPORTED_TARGET libpq)
 # CRC-32 of key-view blobs and of the saved recognition index (server/recog).
 find_package(ZLIB REQUIRED)
 

@@ -49,3 +49,4 @@ iom_test(store_crash_test
   SOURCES test/crash_test.cc test/test_util.cc
   LIBS iom_store
   LABELS fault)
+add_subdirectory(pg)

@@ -52,7 +52,8 @@ COMPONENT_RULES = [
      lambda t: t == "server/http", "store/recog/vlm/distill -> http"),
 ]
 # library -> the only component whose product code may include it
-LIBRARY_FENCES = {"sqlite3": "server/store", "curl": "server/vlm"}
+LIBRARY_FENCES = {"sqlite3": "server/store", "curl": "server/vlm",
+                  "libpq": "server/store"}
 
 
 def is_server(component):
@@ -79,6 +80,8 @@ def target_of_include(bracket, path):
     """The component or fenced library an include names, or None."""
     if path == "sqlite3.h":
         return "sqlite3"
+    if path in ("libpq-fe.h", "postgresql/libpq-fe.h"):
+        return "libpq"
     if path.startswith("curl/"):
         return "curl"
     if bracket == "<" and path.startswith("iom/"):

@@ -27,6 +27,7 @@ EXPECTED = {
     "distill_to_http": "store/recog/vlm/distill -> http",
     "sqlite_outside_store": "<sqlite3> outside server/store",
     "curl_outside_vlm": "<curl> outside server/vlm",
+    "libpq_outside_store": "<libpq> outside server/store",
     "component_cycle": "component cycle: server/api -> server/mcp -> server/api",
 }
 
