@@ -2,6 +2,7 @@
 
 #include <libpq-fe.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <utility>
@@ -63,6 +64,25 @@ Status StatusFromFailure(PGconn* conn, PGresult* res, std::string_view what) {
   return Status(CodeForSqlState(state),
                 "store: postgresql: " + std::string(what) + ": " + message +
                     " [sqlstate " + state + "]");
+}
+
+// The connection keywords `url` sets; kInvalidArgument if libpq cannot
+// parse it (the message names no password: libpq's never does).
+StatusOr<std::vector<std::string>> UrlKeywords(const std::string& url) {
+  char* error = nullptr;
+  PQconninfoOption* parsed = PQconninfoParse(url.c_str(), &error);
+  if (parsed == nullptr) {
+    std::string message = Message(error);
+    PQfreemem(error);
+    return InvalidArgument("database-url: " +
+                           (message.empty() ? "cannot be parsed" : message));
+  }
+  std::vector<std::string> keys;
+  for (PQconninfoOption* o = parsed; o->keyword != nullptr; ++o) {
+    if (o->val != nullptr) keys.emplace_back(o->keyword);
+  }
+  PQconninfoFree(parsed);
+  return keys;
 }
 
 }  // namespace
@@ -159,12 +179,24 @@ StatusOr<std::unique_ptr<Conn>> Conn::Open(const ConnOptions& options) {
   const std::string timeout = std::to_string(options.connect_timeout_s);
   const std::string server_options =
       "-c statement_timeout=" + std::to_string(options.statement_timeout_ms);
-  // dbname carries the URL (expand_dbname); later keywords add to it.
-  std::vector<const char*> keys = {"dbname", "connect_timeout", "options",
-                                   "application_name"};
-  std::vector<const char*> values = {options.url.c_str(), timeout.c_str(),
-                                     server_options.c_str(),
-                                     options.application_name.c_str()};
+  // dbname carries the URL (expand_dbname); the keywords after it would
+  // override the URL's own settings, so they are given only where the URL
+  // is silent.
+  IOM_ASSIGN_OR_RETURN(std::vector<std::string> in_url,
+                       UrlKeywords(options.url));
+  auto given = [&](std::string_view key) {
+    return std::find(in_url.begin(), in_url.end(), key) != in_url.end();
+  };
+  std::vector<const char*> keys = {"dbname"};
+  std::vector<const char*> values = {options.url.c_str()};
+  auto add = [&](const char* key, const std::string& value) {
+    if (given(key)) return;
+    keys.push_back(key);
+    values.push_back(value.c_str());
+  };
+  add("connect_timeout", timeout);
+  add("options", server_options);
+  add("application_name", options.application_name);
   if (!password.empty()) {
     keys.push_back("password");
     values.push_back(password.c_str());
@@ -195,6 +227,10 @@ StatusOr<std::unique_ptr<Conn>> Conn::Open(const ConnOptions& options) {
 Conn::~Conn() { PQfinish(conn_); }
 
 bool Conn::healthy() const { return PQstatus(conn_) == CONNECTION_OK; }
+
+bool Conn::in_failed_transaction() const {
+  return PQtransactionStatus(conn_) == PQTRANS_INERROR;
+}
 
 int Conn::backend_pid() const { return PQbackendPID(conn_); }
 

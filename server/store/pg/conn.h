@@ -117,6 +117,9 @@ class Conn {
   Status Run(std::string_view sql, std::string_view what);
   // False once the connection is broken; the pool then replaces it.
   bool healthy() const;
+  // True inside a transaction a failed statement aborted: COMMIT would
+  // only roll it back.
+  bool in_failed_transaction() const;
   // The server's process id, for tests that terminate a session.
   int backend_pid() const;
 

@@ -56,6 +56,16 @@ void Pool::Release(std::unique_ptr<Conn> conn) {
   conn.reset();
 }
 
+void Pool::DropIdle() {
+  std::vector<std::unique_ptr<Conn>> dropped;
+  {
+    std::lock_guard lock(mu_);
+    dropped.swap(idle_);
+    open_ -= static_cast<int>(dropped.size());
+  }
+  cv_.notify_all();
+}  // `dropped` closes here, outside the lock
+
 int Pool::open_connections() {
   std::lock_guard lock(mu_);
   return open_;

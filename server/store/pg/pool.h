@@ -58,6 +58,10 @@ class Pool {
   // A healthy connection, or kUnavailable (server down, pool exhausted for
   // wait_ms), kUnauthenticated (credentials refused).
   StatusOr<Lease> Acquire();
+  // Closes every idle connection: after one was found broken (the server
+  // restarted) the others are most likely broken too, and each would fail
+  // one more request.
+  void DropIdle();
   // Connections currently open (idle or leased); for tests and /metrics.
   int open_connections();
 

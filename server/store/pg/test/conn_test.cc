@@ -233,3 +233,26 @@ TEST_F(PgConnTest, SerializationFailureIsRetryable) {
 
 }  // namespace
 }  // namespace iom::store::pg
+
+namespace iom::store::pg {
+namespace {
+
+TEST_F(PgConnTest, SettingsInTheUrlWinOverTheDefaults) {
+  std::unique_ptr<Conn> conn =
+      Open({.url = db_->url() + "&options=-c%20statement_timeout%3D777",
+            .statement_timeout_ms = 10000});
+  ASSERT_NE(conn, nullptr);
+  StatusOr<Result> r = conn->Exec("SHOW statement_timeout", {}, "show");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_EQ(r->Text(0, 0), "777ms");
+}
+
+TEST_F(PgConnTest, MalformedUrlIsInvalidArgument) {
+  StatusOr<std::unique_ptr<Conn>> conn =
+      Conn::Open({.url = "postgresql://iom@/db?no_such_setting=1"});
+  EXPECT_EQ(conn.status().code(), StatusCode::kInvalidArgument)
+      << conn.status().ToString();
+}
+
+}  // namespace
+}  // namespace iom::store::pg

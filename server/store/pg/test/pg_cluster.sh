@@ -3,6 +3,8 @@
 # iom_pg_cluster, server/store/pg/CMakeLists.txt).
 #   pg_cluster.sh start STATE_DIR   initdb + start; writes STATE_DIR/url
 #   pg_cluster.sh stop STATE_DIR    stop and delete the cluster
+#   pg_cluster.sh pause STATE_DIR   stop the server, keep its data
+#   pg_cluster.sh resume STATE_DIR  start the paused server again
 # The cluster lives in a fresh /tmp/iom-pg-XXXXXX (not the build tree: CI
 # clones under /root, which the unprivileged server user cannot enter) and
 # listens on a unix socket there only (listen_addresses=''), so parallel
@@ -12,8 +14,8 @@
 # which the credential tests rely on. fsync is off: a test cluster need not
 # survive power loss. Missing binaries fail loudly (exit 1), never skip.
 set -euo pipefail
-cmd=${1:?usage: pg_cluster.sh start|stop STATE_DIR}
-state=${2:?usage: pg_cluster.sh start|stop STATE_DIR}
+cmd=${1:?usage: pg_cluster.sh start|stop|pause|resume STATE_DIR}
+state=${2:?usage: pg_cluster.sh start|stop|pause|resume STATE_DIR}
 
 bindir=${IOM_PG_BINDIR:-/usr/lib/postgresql/15/bin}
 for tool in initdb pg_ctl postgres; do
@@ -61,10 +63,13 @@ case "$cmd" in
     fi
     printf 'local all iom trust\nlocal all all scram-sha-256\n' |
       as_owner tee "$base/data/pg_hba.conf" >/dev/null
+    # In the cluster's own configuration, so that resume restarts it alike.
+    printf "%s\n" "listen_addresses = ''" "unix_socket_directories = '$base'" \
+      "port = 5432" "fsync = off" "synchronous_commit = off" \
+      "full_page_writes = off" "max_connections = 300" |
+      as_owner tee -a "$base/data/postgresql.conf" >/dev/null
     if ! as_owner "$bindir/pg_ctl" -D "$base/data" -l "$base/server.log" \
-        -w -t 60 -o "-c listen_addresses='' -k $base -p 5432 -c fsync=off \
-        -c synchronous_commit=off -c full_page_writes=off \
-        -c max_connections=300" start >/dev/null; then
+        -w -t 60 start >/dev/null; then
       cat "$base/server.log" >&2 || true
       echo "pg_cluster: FAIL: pg_ctl start" >&2
       exit 1
@@ -73,12 +78,22 @@ case "$cmd" in
     echo "$url" >"$state/url"
     echo "pg_cluster: started $url"
     ;;
+  pause | resume)
+    base=$(cat "$state/base")
+    if [ "$cmd" = pause ]; then
+      as_owner "$bindir/pg_ctl" -D "$base/data" -m fast -w -t 30 stop >/dev/null
+    else
+      as_owner "$bindir/pg_ctl" -D "$base/data" -l "$base/server.log" -w -t 60 \
+        start >/dev/null
+    fi
+    echo "pg_cluster: $cmd done"
+    ;;
   stop)
     stop_cluster
     echo "pg_cluster: stopped"
     ;;
   *)
-    echo "usage: pg_cluster.sh start|stop STATE_DIR" >&2
+    echo "usage: pg_cluster.sh start|stop|pause|resume STATE_DIR" >&2
     exit 2
     ;;
 esac
