@@ -221,12 +221,21 @@ StatusOr<std::unique_ptr<Conn>> Conn::Open(const ConnOptions& options) {
     }
     return Unavailable("store: postgresql: cannot connect: " + message);
   }
+  // Server notices (WARNING, NOTICE) would go to stderr; the failures that
+  // matter come back as errors of the statement instead.
+  PQsetNoticeProcessor(
+      conn, [](void*, const char*) {}, nullptr);
   return std::unique_ptr<Conn>(new Conn(conn));
 }
 
 Conn::~Conn() { PQfinish(conn_); }
 
 bool Conn::healthy() const { return PQstatus(conn_) == CONNECTION_OK; }
+
+bool Conn::in_transaction() const {
+  const PGTransactionStatusType st = PQtransactionStatus(conn_);
+  return st == PQTRANS_INTRANS || st == PQTRANS_INERROR;
+}
 
 bool Conn::in_failed_transaction() const {
   return PQtransactionStatus(conn_) == PQTRANS_INERROR;

@@ -120,6 +120,8 @@ class Conn {
   // True inside a transaction a failed statement aborted: COMMIT would
   // only roll it back.
   bool in_failed_transaction() const;
+  // True between BEGIN and COMMIT/ROLLBACK (also when failed).
+  bool in_transaction() const;
   // The server's process id, for tests that terminate a session.
   int backend_pid() const;
 
