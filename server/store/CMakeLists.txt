@@ -55,4 +55,10 @@ iom_test(store_crash_test
   SOURCES test/crash_test.cc test/test_util.cc
   LIBS iom_store
   LABELS fault)
+# The PostgreSQL backend (server/store/pg); the shared suite runs on it too,
+# against the throwaway cluster of the fixture iom_pg_cluster.
 add_subdirectory(pg)
+if(TARGET store_test)
+  target_link_libraries(store_test PRIVATE iom_store_pg iom_pg_test_db)
+  iom_require_pg_cluster(store_test "Postgresql")
+endif()

@@ -4,6 +4,7 @@
 #include <utility>
 #include <vector>
 
+#include "server/store/pg/open.h"
 #include "server/store/sqlite_store.h"
 
 namespace iom::store {
@@ -92,8 +93,7 @@ std::string RedactDatabaseUrl(std::string_view url) {
 StatusOr<std::unique_ptr<Store>> OpenStore(const StoreConfig& config) {
   IOM_ASSIGN_OR_RETURN(DatabaseUrl url, ParseDatabaseUrl(config.database_url));
   if (url.kind == DatabaseUrl::Kind::kPostgresql) {
-    return FailedPrecondition(
-        "database-url: this iomd is built without the PostgreSQL backend");
+    return pg::OpenPgStore(url.url, config.clock);  // server/store/pg/open.h
   }
   std::error_code ec;
   std::filesystem::create_directories(url.sqlite_dir, ec);

@@ -17,12 +17,22 @@ add_custom_command(
 add_library(iom_store_pg
   conn.cc
   migrations.cc
+  open.cc
   pool.cc
+  read_log.cc
+  read_txn.cc
+  store.cc
+  write_log.cc
+  write_txn.cc
   ${IOM_PG_MIGRATIONS_CC}
 )
+# iom_store (records, codec, the interfaces) and iom_store_pg need each
+# other: OpenStore's postgresql branch opens a PgStore. CMake repeats the
+# two static libraries on the link line.
 target_link_libraries(iom_store_pg
-  PUBLIC iom_proto
+  PUBLIC iom_proto iom_store
   PRIVATE PkgConfig::PQ)
+target_link_libraries(iom_store PRIVATE iom_store_pg)
 
 # The throwaway cluster (test/pg_cluster.sh): started once per ctest run
 # by the fixture iom_pg_cluster, stopped after its last test. Tests that
@@ -60,12 +70,23 @@ if(IOM_BUILD_TESTS)
   endfunction()
 
   add_library(iom_pg_test_db STATIC test/pg_test_db.cc)
-  target_link_libraries(iom_pg_test_db PUBLIC iom_store_pg
-                        GTest::gtest)
+  target_link_libraries(iom_pg_test_db PUBLIC iom_store_pg)
 
   iom_test(pg_adapter_test
-    SOURCES test/conn_test.cc test/migrations_test.cc
+    SOURCES test/conn_test.cc test/migrations_test.cc test/pg_store_test.cc
     LIBS iom_store_pg iom_pg_test_db
     LABELS unit postgresql)
   iom_require_pg_cluster(pg_adapter_test ".")
+
+  # iomd end to end on PostgreSQL (needs the daemon and the test support
+  # of tests/, so only when they are part of the build).
+  if("server" IN_LIST IOM_COMPONENTS AND "tests" IN_LIST IOM_COMPONENTS)
+    iom_test(pg_daemon_test
+      SOURCES test/pg_daemon_test.cc
+      LIBS iom_pg_test_db iom_test_support iom_proto PkgConfig::HTTPLIB
+           nlohmann_json::nlohmann_json
+      LABELS integration postgresql)
+    add_dependencies(pg_daemon_test iomd)
+    iom_require_pg_cluster(pg_daemon_test ".")
+  endif()
 endif()

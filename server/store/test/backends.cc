@@ -1,7 +1,10 @@
 #include "server/store/test/backends.h"
 
+#include <optional>
 #include <utility>
 
+#include "server/store/pg/store.h"
+#include "server/store/pg/test/pg_test_db.h"
 #include "server/store/sqlite_store.h"
 #include "server/store/test/test_util.h"
 
@@ -32,11 +35,38 @@ class SqliteHarness : public BackendHarness {
   TempDir dir_;
 };
 
+// A fresh database on the throwaway PostgreSQL cluster (the ctest fixture
+// iom_pg_cluster), dropped with the harness; reopening it is a restart.
+class PostgresqlHarness : public BackendHarness {
+ public:
+  StatusOr<std::unique_ptr<Store>> Open(
+      const HarnessOptions& options) override {
+    if (!db_) {
+      IOM_ASSIGN_OR_RETURN(pg::testing::TestDatabase db,
+                           pg::testing::TestDatabase::Create());
+      db_.emplace(std::move(db));
+    }
+    pg::PgStoreOptions pg{.conn = {.url = db_->url()},
+                          .lease = {.replica_id = "suite"},
+                          .clock = options.clock};
+    if (options.read_connections > 0) {
+      pg.pool_size = options.read_connections + 1;  // and one writer
+    }
+    IOM_ASSIGN_OR_RETURN(std::unique_ptr<pg::PgStore> store,
+                         pg::PgStore::Open(std::move(pg)));
+    return std::unique_ptr<Store>(std::move(store));
+  }
+
+ private:
+  std::optional<pg::testing::TestDatabase> db_;
+};
+
 }  // namespace
 
 const std::vector<Backend>& AllBackends() {
   static const std::vector<Backend> backends = {
       {"Sqlite", [] { return std::make_unique<SqliteHarness>(); }},
+      {"Postgresql", [] { return std::make_unique<PostgresqlHarness>(); }},
   };
   return backends;
 }
