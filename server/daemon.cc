@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -337,9 +338,27 @@ Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
   ctx.clock = &SystemClock::Get();
   ctx.backup_dir = config.data_dir + "/backups";
   IndexKeeper* index = parts_->index.get();
-  ctx.ready = [this, index] { return ready_.load() && index->complete(); };
-  ctx.not_ready_reason = [this, index] {
-    return ready_.load() ? index->not_ready_reason() : std::string();
+  // A shared database that went away makes the replica not ready, so a
+  // balancer sends its traffic elsewhere: one snapshot round trip per
+  // probe. (Not for SQLite: its file does not go away, and a probe must not
+  // queue behind busy readers.)
+  std::function<Status()> store_check = [] { return Status::Ok(); };
+  StatusOr<store::DatabaseUrl> db_url =
+      store::ParseDatabaseUrl(EffectiveDatabaseUrl(config));
+  if (db_url.ok() && db_url->kind == store::DatabaseUrl::Kind::kPostgresql) {
+    store::Store* db = parts_->store.get();
+    store_check = [db] {
+      return db->Read([](store::ReadTxn&) { return Status::Ok(); });
+    };
+  }
+  ctx.ready = [this, index, store_check] {
+    return ready_.load() && index->complete() && store_check().ok();
+  };
+  ctx.not_ready_reason = [this, index, store_check] {
+    if (!ready_.load()) return std::string();
+    Status store_status = store_check();
+    if (!store_status.ok()) return "store: " + store_status.message();
+    return index->not_ready_reason();
   };
   ctx.version = {{"iomd", IOM_VERSION},
                  {"api", "v1"},

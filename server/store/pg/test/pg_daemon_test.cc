@@ -1,8 +1,8 @@
 // iomd end to end on the PostgreSQL backend: a real daemon with
 // --database-url on a real cluster. What it learns is recalled, also after
 // a restart; with PostgreSQL stopped under requests it answers 503 with
-// Retry-After (never 500, never a hang), and serves again once PostgreSQL
-// is back, having lost nothing it acknowledged.
+// Retry-After (never 500, never a hang) and /readyz is not ready, and it
+// serves again once PostgreSQL is back, having lost nothing it acknowledged.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -118,6 +118,9 @@ TEST_F(PgDaemonFaultTest, PostgresDownIs503WithRetryAfterAndServiceResumes) {
     EXPECT_EQ(r.status, 503) << r.raw;
     EXPECT_TRUE(r.headers.count("Retry-After")) << r.raw;
   }
+  Reply ready = Send("GET", "/readyz");
+  EXPECT_EQ(ready.status, 503) << ready.raw;
+  EXPECT_NE(ready.raw.find("store"), std::string::npos) << ready.raw;
   ASSERT_EQ(Cluster("resume"), 0);
   const auto resumed = std::chrono::steady_clock::now();
   int status = 0;
@@ -136,6 +139,7 @@ TEST_F(PgDaemonFaultTest, PostgresDownIs503WithRetryAfterAndServiceResumes) {
       "[ figure ] served again %.2f s after PostgreSQL was back\n",
       std::chrono::duration<double>(std::chrono::steady_clock::now() - resumed)
           .count());
+  EXPECT_EQ(Send("GET", "/readyz").status, 200);
   for (const auto& [id, key] : acknowledged) {
     Reply enc = Send("GET", "/v1/encounters/" + std::to_string(id));
     EXPECT_EQ(enc.status, 200) << "lost encounter " << id;
