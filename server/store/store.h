@@ -58,7 +58,8 @@ class Store {
   // otherwise (and if the commit fails). OK means the writes are committed.
   virtual Status Write(const std::function<Status(WriteTxn&)>& fn) = 0;
   // Runs `fn` on a consistent snapshot. Waits for a free connection when
-  // all are busy (bounded by the backend's timeout: then kUnavailable).
+  // all are busy (SQLite: as long as it takes; a networked backend bounds
+  // the wait and answers kUnavailable).
   virtual Status Read(const std::function<Status(ReadTxn&)>& fn) = 0;
 
   // Writes a consistent copy of the store to `dest_path` on this host, and
