@@ -14,6 +14,7 @@
 
 #include "server/store/pg/test/pg_test_db.h"
 #include "tests/integration/daemon_fixture.h"
+#include "tests/support/child_process.h"
 
 namespace iom::testing {
 namespace {
@@ -64,6 +65,37 @@ TEST_F(PgDaemonTest, RecallsWhatItLearnedAlsoAfterARestart) {
   }
   // The memory is in PostgreSQL, not in the data dir.
   EXPECT_FALSE(std::filesystem::exists(dir_ / "data" / "iom.db"));
+}
+
+// The upgrade path: a memory learned on SQLite, copied with
+// `iomd migrate` into PostgreSQL, recalled there; the copy re-runs as a
+// no-op.
+TEST_F(PgDaemonTest, MigratedSqliteMemoryIsRecalledFromPostgresql) {
+  StatusOr<TestDatabase> db = TestDatabase::Create();
+  ASSERT_TRUE(db.ok()) << db.status().ToString();
+  StartDaemon();  // the default: SQLite in the data dir
+  Reply posted = Post("/v1/encounters", Encounter("mug-7"));
+  ASSERT_EQ(posted.status, 201) << posted.raw;
+  ASSERT_EQ(daemon_->Stop(), 0) << daemon_->Log();
+  const std::vector<std::string> migrate = {
+      std::string(IOM_BIN_DIR) + "/iomd",   "migrate", "--from",
+      "sqlite:" + (dir_ / "data").string(), "--to",    db->url()};
+  ProcessOutput first = RunProcess(migrate, {.env = {}, .clear_iom_env = true});
+  ASSERT_EQ(first.exit_code, 0) << first.out << first.err;
+  EXPECT_NE(first.out.find("migrate: OK"), std::string::npos) << first.out;
+  ProcessOutput again = RunProcess(migrate, {.env = {}, .clear_iom_env = true});
+  ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
+  EXPECT_NE(again.out.find(" 0 rows written"), std::string::npos) << again.out;
+  std::filesystem::remove_all(dir_ / "data");  // nothing left to fall back on
+  StartOn(db->url());
+  Reply recalled =
+      Post("/v1/recall", {{"task", "microwave"}, {"object_key", "mug-7"}});
+  EXPECT_EQ(recalled.status, 200) << recalled.raw;
+  EXPECT_EQ(recalled.body["instance_id"], posted.body["instance_id"]);
+  EXPECT_EQ(recalled.body["procedure"], json({"open-door"})) << recalled.raw;
+  Reply encounter =
+      Send("GET", "/v1/encounters/" + posted.body["encounter_id"].dump());
+  EXPECT_EQ(encounter.status, 200) << encounter.raw;
 }
 
 // Its own cluster: stopping the shared one would fail the other tests.
