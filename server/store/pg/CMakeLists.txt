@@ -19,6 +19,7 @@ add_library(iom_store_pg
   migrations.cc
   open.cc
   pool.cc
+  copy.cc
   read_log.cc
   read_txn.cc
   store.cc
