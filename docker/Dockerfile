@@ -1,6 +1,7 @@
 # IOM images, built from the repository root:
 #   docker build -f docker/Dockerfile -t iom .                 # iomd (the last stage)
 #   docker build -f docker/Dockerfile --target nginx -t iom-nginx .
+#   docker build -f docker/Dockerfile --target postgres -t iom-postgres .  # fleet
 # docker/docker-compose.yml builds both. Packages come from the same
 # scripts/install-deps sets CI uses; tests/deploy checks that this file
 # calls exactly those scripts and that the runtime set covers the binaries.
@@ -38,6 +39,25 @@ EXPOSE 80 443
 STOPSIGNAL SIGQUIT
 ENTRYPOINT ["nginx-start"]
 CMD ["nginx", "-g", "daemon off;"]
+
+# --- postgres: the fleet profile's shared store (docker-compose.yml) --------
+# Debian 12's PostgreSQL 15, the version iomd's PostgreSQL backend is tested
+# against. The package's own cluster is dropped: docker/postgres-start
+# creates one in the volume on first start, with the role and database iomd
+# uses and the password of the compose secret.
+FROM debian:12 AS postgres
+COPY scripts/install-deps /tmp/scripts/install-deps
+RUN /tmp/scripts/install-deps postgres && rm -rf /var/lib/apt/lists/* /tmp/scripts \
+ && pg_dropcluster --stop 15 main \
+ && install -d -o postgres -g postgres -m 0700 /var/lib/postgresql/data
+COPY docker/postgres-start /usr/local/bin/postgres-start
+ENV PGDATA=/var/lib/postgresql/data
+VOLUME ["/var/lib/postgresql/data"]
+EXPOSE 5432
+# SIGINT: PostgreSQL's fast shutdown (rolls back open transactions, then a
+# clean checkpoint); SIGTERM would wait for every client to leave.
+STOPSIGNAL SIGINT
+ENTRYPOINT ["postgres-start"]
 
 # --- runtime-deps: the runtime packages, from which the image takes files --
 FROM debian:12 AS runtime-deps

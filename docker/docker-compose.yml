@@ -16,6 +16,12 @@
 #   sim  one evaluation run of the simulator against iomd (needs a token in
 #        IOM_SIM_TOKEN, see README.md):
 #          IOM_SIM_TOKEN=... docker compose --profile sim run --rm sim
+#   fleet  PostgreSQL, two iomd replicas on it (iomd-a, iomd-b), nginx-fleet
+#        in front of both, and the mock VLM; instead of iomd + nginx (it
+#        takes the same host ports). Needs secrets/db-password (README.md):
+#          docker compose --profile fleet up -d
+#        podman-compose: podman-compose up -d postgres mock-vlm iomd-a \
+#          iomd-b nginx-fleet
 #
 # docker/README.md explains every part; tests/deploy checks this file.
 
@@ -27,6 +33,45 @@ x-iom-image: &iom-image
     context: ..
     dockerfile: docker/Dockerfile
     target: runtime
+
+# One fleet replica (profile fleet): iomd on the shared PostgreSQL. The two
+# replicas differ only in their name and their data volume, which holds the
+# replica's saved recognizer index; the memory itself is in PostgreSQL.
+x-iomd-replica: &iomd-replica
+  <<: *iom-image
+  profiles: [fleet]
+  entrypoint: ["iomd"]
+  env_file:
+    # The same settings file as the single iomd (tokens, logging, limits).
+    - iomd.env
+  environment:
+    # The role and database docker/postgres-start creates. The password is
+    # not here: iomd reads it from the secret (docs/operations.md).
+    IOM_DATABASE_URL: postgresql://iom@postgres:5432/iom
+    IOM_DATABASE_PASSWORD_FILE: /run/secrets/iom-db-password
+    IOM_VLM_BASE_URL: http://mock-vlm:8000/v1
+    IOM_VLM_MODEL: iom-mock-vlm
+  secrets: [iom-db-password]
+  expose: ["8080"]
+  networks:
+    default:
+      # nginx-fleet.conf proxies to this alias: the engine's DNS answers it
+      # with the address of every running replica.
+      aliases: [iomd-fleet]
+  healthcheck:
+    test: ["CMD", "curl", "-fsS", "-o", "/dev/null", "http://127.0.0.1:8080/readyz"]
+    interval: 10s
+    timeout: 3s
+    start_period: 30s
+    retries: 3
+  stop_signal: SIGTERM
+  stop_grace_period: 30s
+  depends_on:
+    postgres:
+      condition: service_healthy
+    mock-vlm:
+      condition: service_started
+  restart: unless-stopped
 
 services:
   iomd:
@@ -90,7 +135,7 @@ services:
 
   mock-vlm:
     <<: *iom-image
-    profiles: [dev]
+    profiles: [dev, fleet]
     entrypoint: []
     command: ["iom-mock-vlm", "--listen", "0.0.0.0:8000", "--log-level", "info"]
     expose: ["8000"]
@@ -130,5 +175,83 @@ services:
         condition: service_healthy
     restart: "no"
 
+  # --- profile fleet: PostgreSQL, two replicas, nginx in front ------------
+  postgres:
+    image: ${IOM_POSTGRES_IMAGE:-iom-postgres:latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: postgres
+    profiles: [fleet]
+    # docker/postgres-start: on the first start it creates the cluster in
+    # the volume, the role iom and the database iom with the secret's
+    # password; then PostgreSQL 15 in the foreground. Not published.
+    environment:
+      IOM_PG_PASSWORD_FILE: /run/secrets/iom-db-password
+    secrets: [iom-db-password]
+    volumes:
+      - iom-pg-data:/var/lib/postgresql/data
+    expose: ["5432"]
+    healthcheck:
+      test: ["CMD", "/usr/lib/postgresql/15/bin/pg_isready", "-h", "127.0.0.1",
+             "-U", "iom", "-d", "iom"]
+      interval: 10s
+      timeout: 3s
+      start_period: 30s
+      retries: 3
+    # SIGINT is PostgreSQL's fast shutdown: open transactions are rolled
+    # back (iomd retries or answers 503), then a clean checkpoint.
+    stop_signal: SIGINT
+    stop_grace_period: 60s
+    restart: unless-stopped
+
+  iomd-a:
+    <<: *iomd-replica
+    volumes:
+      - iom-fleet-a:/var/lib/iom
+
+  iomd-b:
+    <<: *iomd-replica
+    volumes:
+      - iom-fleet-b:/var/lib/iom
+
+  nginx-fleet:
+    image: ${IOM_NGINX_IMAGE:-iom-nginx:latest}
+    build:
+      context: ..
+      dockerfile: docker/Dockerfile
+      target: nginx
+    profiles: [fleet]
+    ports:
+      - "${IOM_HTTPS_PORT:-443}:443"
+      - "${IOM_HTTP_PORT:-80}:80"
+    volumes:
+      - ./nginx-fleet.conf:/etc/nginx/nginx.conf:ro
+      - ./certs:/etc/nginx/certs:ro
+    # nginx looks the alias iomd-fleet up per request (nginx-fleet.conf):
+    # a replica that is down drops out of the engine's answer, a restarted
+    # one comes back into it, with nginx left running.
+    depends_on:
+      iomd-a:
+        condition: service_healthy
+      iomd-b:
+        condition: service_healthy
+    healthcheck:
+      test: ["CMD", "curl", "-fsS", "-o", "/dev/null", "http://127.0.0.1/readyz"]
+      interval: 30s
+      timeout: 3s
+      retries: 3
+    restart: unless-stopped
+
 volumes:
   iom-data:
+  iom-pg-data:
+  iom-fleet-a:
+  iom-fleet-b:
+
+secrets:
+  # The PostgreSQL password of the role iom, one line (docker/README.md,
+  # "Fleet"): read by postgres-start on the first start and by both
+  # replicas. Not committed.
+  iom-db-password:
+    file: ./secrets/db-password

@@ -32,3 +32,7 @@ iom_deploy_check(deploy_start check_start.py ${_bin})
 iom_deploy_check(deploy_nginx check_nginx.py ${_bin})
 # (6) iomd logs its open-file limit and warns below --max-connections' need.
 iom_deploy_check(deploy_rlimit check_rlimit.py ${_bin})
+# (7) the fleet profile for real: a throwaway PostgreSQL, two iomd on it,
+# nginx-fleet.conf in front; kill -9 of one replica under load loses nothing
+# acknowledged.
+iom_deploy_check(deploy_fleet check_fleet.py ${_bin})

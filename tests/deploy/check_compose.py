@@ -24,7 +24,8 @@ build produces and the image contains.
   comes from the file docker/nginx-start writes;
 - limits are portable: no `ulimits` in docker-compose.yml; the optional
   docker-compose.ulimits.yml sets only iomd's, and docker/README.md
-  explains it.
+  explains it;
+- the fleet profile (postgres, iomd-a, iomd-b, nginx-fleet): compose_fleet.py.
 """
 
 import os
@@ -36,6 +37,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import deploy_common as dc  # noqa: E402
+import compose_fleet  # noqa: E402
 
 try:
     import yaml
@@ -275,7 +277,8 @@ def main():
     f.check(bool(env_files) or "IOM_TOKENS" in str(services.get("iomd", {}).get("environment"))
             or "IOM_ALLOW_UNAUTHENTICATED_REMOTE" in str(services.get("iomd", {}).get("environment")),
             "iomd: tokens come from an env file or the environment (0.0.0.0 needs them)")
-    f.check(services.get("mock-vlm", {}).get("profiles") == ["dev"], "mock-vlm is in profile dev")
+    f.check("dev" in (services.get("mock-vlm", {}).get("profiles") or []),
+            "mock-vlm is in profile dev")
     f.check(services.get("sim", {}).get("profiles") == ["sim"], "sim is in profile sim")
     if dev is not None:
         env = (dev["services"].get("iomd") or {}).get("environment") or {}
@@ -301,6 +304,9 @@ def main():
                     f"{name}: runs nginx (after nginx-start) from the proxy package "
                     f"set ({argv[0]})")
             packages = proxy_set
+        elif target == "postgres":
+            # compose_fleet checks the stage's entrypoint and package set.
+            packages = set(dc.package_set(source, "postgres"))
         else:
             binary = os.path.join(bin_dir, argv[0])
             f.check(os.access(binary, os.X_OK),
@@ -316,10 +322,16 @@ def main():
         if test:
             tool = test[1] if test[0] in ("CMD", "CMD-SHELL") else test[0]
             tool = tool.split()[0]
-            f.check(tool in packages,
-                    f"{name}: healthcheck tool {tool} is in the image's package set")
-            f.check(any("/readyz" in t or "/v1/models" in t for t in test),
-                    f"{name}: healthcheck probes a readiness route")
+            if target == "postgres":
+                # pg_isready of postgresql-15 (checked in compose_fleet).
+                f.check(os.path.basename(tool) == "pg_isready" and
+                        "postgresql-15" in packages,
+                        f"{name}: healthcheck is pg_isready of postgresql-15")
+            else:
+                f.check(tool in packages,
+                        f"{name}: healthcheck tool {tool} is in the image's package set")
+                f.check(any("/readyz" in t or "/v1/models" in t for t in test),
+                        f"{name}: healthcheck probes a readiness route")
 
     # nginx's upstream is the iomd service on IOM_LISTEN's port.
     with open(os.path.join(docker, "nginx.conf"), encoding="utf-8") as fh:
@@ -339,6 +351,7 @@ def main():
     inc = re.search(r"include\s+(/etc/nginx/iom-resolver\.conf);", nginx)
     f.check(inc is not None and inc.group(1) in start,
             "nginx.conf includes the resolver file docker/nginx-start writes")
+    compose_fleet.check(f, source, bin_dir, base, parsed_main, readme, port)
 
     # Limits: portable by default, raised by an optional override.
     f.check(all("ulimits" not in svc for svc in services.values()),

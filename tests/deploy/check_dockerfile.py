@@ -6,8 +6,8 @@ CI runs, and its runtime stage is the container docs/operations.md describes.
 
 - every stage is FROM debian:12, an earlier stage or scratch; the runtime
   stage is the last (default);
-- packages come only from scripts/install-deps (build | runtime | proxy):
-  no apt-get, apt or dpkg -i of its own;
+- packages come only from scripts/install-deps (build | runtime | proxy |
+  postgres): no apt-get, apt or dpkg -i of its own;
 - the build stage runs `scripts/install-deps build` and `scripts/build` with
   tests and benchmarks off in Release, then `cmake --install`;
 - CI runs the same scripts: .ci/run -> scripts/test -> scripts/install-deps
@@ -77,7 +77,8 @@ def main():
                     tool == "dpkg" and "-i" in words):
                 raw.append(f"line {ins.line}: {' '.join(words)[:60]}")
     f.check(not raw, f"no package installs outside scripts/install-deps {raw}")
-    expected_sets = {"build": "build", "runtime-deps": "runtime", "nginx": "proxy"}
+    expected_sets = {"build": "build", "runtime-deps": "runtime", "nginx": "proxy",
+                     "postgres": "postgres"}
     deps_calls = script_calls(instructions, "install-deps")
     for stage, mode in expected_sets.items():
         modes = [w[1:] for ins, w in deps_calls if ins.stage == stage]

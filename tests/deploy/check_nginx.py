@@ -129,7 +129,9 @@ def resolver_file(f, source, tmp, dns_port):
     return out, int(m.group(1)) if m else 5
 
 
-def adapt(f, text, tmp, ports, resolver_conf):
+def adapt(f, text, tmp, ports, resolver_conf, upstream="iomd"):
+    """nginx.conf (or nginx-fleet.conf, upstream "iomd-fleet") with its
+    deployment paths and ports moved into tmp; `upstream` keeps its name."""
     temp_paths = "".join(
         f"  {name}_temp_path {tmp}/temp/{name};\n"
         for name in ("client_body", "proxy", "fastcgi", "uwsgi", "scgi"))
@@ -139,7 +141,7 @@ def adapt(f, text, tmp, ports, resolver_conf):
         (r"access_log /dev/stdout", f"access_log {tmp}/access.log"),
         (r"listen 80;", f"listen 127.0.0.1:{ports['http']};"),
         (r"listen 443 ssl;", f"listen 127.0.0.1:{ports['https']} ssl;"),
-        (r"default iomd:8080;", f"default iomd:{ports['iomd']};"),
+        (rf"default {upstream}:8080;", f"default {upstream}:{ports['iomd']};"),
         (r"include /etc/nginx/iom-resolver\.conf;", f"include {resolver_conf};"),
         (r"^http \{\n", "http {\n" + temp_paths),
     ]
