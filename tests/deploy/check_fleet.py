@@ -13,7 +13,8 @@ two iomd replicas on it, nginx with docker/nginx-fleet.conf in front.
   addresses, as the engine's DNS does;
 - an encounter posted through A (a real image, a new instance) is readable
   through B and through nginx: GET /v1/encounters/{id}, and the instance
-  with its procedure through /v1/instances and /v1/instances/{id};
+  with its procedure through /v1/instances and /v1/instances/{id}; an
+  encounter through B naming A's object_key is filed under that instance;
 - nginx spreads encounters over both replicas (each one's /v1/overview
   counts some);
 - the fault: `kill -9` of A while three clients stream encounters through
@@ -21,7 +22,11 @@ two iomd replicas on it, nginx with docker/nginx-fleet.conf in front.
   acknowledged (201) encounter is readable from B, with its idempotency key;
   the posts that got no 201 are posted again to B with their keys (stored
   once either way: 201, or 200 "replayed"), and the instance then counts
-  exactly one encounter per key.
+  exactly one encounter per key;
+- A started again on its data directory (as the restart policy does) is
+  ready, reads what B stored meanwhile, and recalls the instance from the
+  image it was learnt from (its index replayed from PostgreSQL after the
+  kill).
 Exit 77 only when nginx is not installed. Missing PostgreSQL binaries, or a
 cluster that does not start, fail (pg_cluster.sh exits 1).
 IOM_FLEET_PORT_BASE, when set, picks the three TCP ports from there.
@@ -116,7 +121,7 @@ class Fleet:
         for k in ("ASAN_OPTIONS", "UBSAN_OPTIONS", "LSAN_OPTIONS", "TSAN_OPTIONS"):
             if k in os.environ:
                 env[k] = os.environ[k]
-        log = open(os.path.join(self.tmp, f"iomd-{name}.log"), "w", encoding="utf-8")
+        log = open(os.path.join(self.tmp, f"iomd-{name}.log"), "a", encoding="utf-8")
         self.replicas[name] = subprocess.Popen(
             [os.path.join(self.bin_dir, "iomd")], env=env, stdout=log,
             stderr=subprocess.STDOUT)
@@ -189,9 +194,7 @@ def encounter(instance_id, key):
                            {"op": "open-door", "outcome": "succeeded"}]}
 
 
-def first_encounter(f, source, a):
-    with open(os.path.join(source, "tests", "data", "coil", "obj10__0.png"), "rb") as fh:
-        image = base64.b64encode(fh.read()).decode()
+def first_encounter(f, a, image):
     body = {"task": "microwave", "success": True, "object_key": "fleet-check-1",
             "idempotency_key": "fleet-first", "first_frame": {"data": image},
             "operations": [{"op": "open-door", "outcome": "failed"},
@@ -222,6 +225,16 @@ def readable_everywhere(f, first, b, nginx, tls):
                 and {"kind": "object_key", "value": "fleet-check-1"} in
                 (inst or {}).get("explicit_keys", []),
                 f"GET /v1/instances/{iid} through {label}: procedure and object key")
+    # Lookups by key read the database, not the replica's memory.
+    body = {"task": "microwave", "success": True, "object_key": "fleet-check-1",
+            "idempotency_key": "fleet-by-key", "operations": [
+                {"op": "release-latch", "outcome": "succeeded"},
+                {"op": "open-door", "outcome": "succeeded"}]}
+    status, answer = call(b, "POST", "/v1/encounters", body)
+    f.check(status == 201 and (answer or {}).get("instance_id") == iid and
+            answer.get("resolved_by") == "object_key",
+            f"an encounter through B naming A's object_key is filed under "
+            f"instance {iid}: {status} {answer}")
 
 
 class Stream:
@@ -302,11 +315,29 @@ def kill_under_load(f, fleet, a, b, nginx, tls, iid):
             replayed.append((key, status))
     f.check(not replayed, f"the {len(stream.unacked)} unacknowledged posts, sent "
             f"again to B with their keys, are stored {replayed[:5]}")
-    total = 1 + len(stream.acked) + len(stream.unacked) + fleet.spread
+    total = 2 + len(stream.acked) + len(stream.unacked) + fleet.spread
     status, inst = call(b, "GET", f"/v1/instances/{iid}")
     f.check(status == 200 and (inst or {}).get("encounters") == total,
             f"the instance counts one encounter per key: "
             f"{(inst or {}).get('encounters')} == {total}")
+    return stream.acked
+
+
+def restart_a(f, fleet, a, iid, acked, image):
+    """A comes back on its data directory and catches up from the database."""
+    fleet.start_replica("a")
+    if not f.check(fleet.ready("a"), "replica A is ready again after kill -9"):
+        return
+    unread = [k for k, eid in sorted(acked.items())
+              if call(a, "GET", f"/v1/encounters/{eid}")[0] != 200]
+    f.check(not unread, f"A reads the {len(acked)} encounters acknowledged while it "
+            f"was down or before {unread[:5]}")
+    status, answer = call(a, "POST", "/v1/recall",
+                          {"task": "microwave", "image": {"data": image}})
+    f.check(status == 200 and (answer or {}).get("hit") and
+            answer.get("instance_id") == iid,
+            f"A recalls instance {iid} from its image after the restart: {status} "
+            f"{ {k: (answer or {}).get(k) for k in ('hit', 'instance_id', 'kind')} }")
 
 
 def spread(f, fleet, a, b, nginx, tls, iid):
@@ -386,11 +417,15 @@ def main():
                 fleet.logs()
                 f.finish()
             nginx = ("localhost", ports_["https"])
-            first = first_encounter(f, source, a)
+            with open(os.path.join(source, "tests", "data", "coil", "obj10__0.png"),
+                      "rb") as fh:
+                image = base64.b64encode(fh.read()).decode()
+            first = first_encounter(f, a, image)
             readable_everywhere(f, first, b, nginx, tls)
             iid = first.get("instance_id")
             spread(f, fleet, a, b, nginx, tls, iid)
-            kill_under_load(f, fleet, a, b, nginx, tls, iid)
+            acked = kill_under_load(f, fleet, a, b, nginx, tls, iid)
+            restart_a(f, fleet, a, iid, acked, image)
             f.check(fleet.replicas["b"].poll() is None, "replica B is still running")
         finally:
             if f.items:
