@@ -18,10 +18,12 @@
 #          IOM_SIM_TOKEN=... docker compose --profile sim run --rm sim
 #   fleet  PostgreSQL, two iomd replicas on it (iomd-a, iomd-b), nginx-fleet
 #        in front of both, and the mock VLM; instead of iomd + nginx (it
-#        takes the same host ports). Needs secrets/db-password (README.md):
-#          docker compose --profile fleet up -d
-#        podman-compose: podman-compose up -d postgres mock-vlm iomd-a \
-#          iomd-b nginx-fleet
+#        takes the same host ports), so name its services (a profile adds
+#        to the services without one). Needs secrets/db-password (README.md):
+#          docker compose --profile fleet up -d postgres mock-vlm iomd-a \
+#            iomd-b nginx-fleet
+#        podman-compose: the same services, then the alias step of
+#        README.md ("podman")
 #
 # docker/README.md explains every part; tests/deploy checks this file.
 

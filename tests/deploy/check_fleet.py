@@ -33,6 +33,7 @@ IOM_FLEET_PORT_BASE, when set, picks the three TCP ports from there.
 """
 
 import base64
+import http.client
 import json
 import os
 import shutil
@@ -43,7 +44,6 @@ import subprocess
 import sys
 import tempfile
 import threading
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import deploy_common as dc  # noqa: E402
@@ -165,7 +165,7 @@ def call(base, method, path, body=None, tls=None, headers=None):
         data = json.dumps(body).encode()
         head["Content-Type"] = "application/json"
     if tls is None:
-        status, _, raw = cn_request_plain(host, port, method, path, head, data)
+        status, _, raw = request_plain(host, port, method, path, head, data)
     else:
         status, _, raw = cn.request(port, method, path, head, data, tls=tls)
     try:
@@ -174,8 +174,8 @@ def call(base, method, path, body=None, tls=None, headers=None):
         return status, None
 
 
-def cn_request_plain(host, port, method, path, headers, body):
-    import http.client
+def request_plain(host, port, method, path, headers, body):
+    """cn.request over plain HTTP to a given address (a replica)."""
     try:
         conn = http.client.HTTPConnection(host, port, timeout=15)
         conn.request(method, path, body=body, headers=headers)
