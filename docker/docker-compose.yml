@@ -46,7 +46,7 @@ x-iomd-replica: &iomd-replica
   env_file:
     # The same settings file as the single iomd (tokens, logging, limits).
     - iomd.env
-  environment:
+  environment: &iomd-replica-env
     # The role and database docker/postgres-start creates. The password is
     # not here: iomd reads it from the secret (docs/operations.md).
     IOM_DATABASE_URL: postgresql://iom@postgres:5432/iom
@@ -209,11 +209,19 @@ services:
 
   iomd-a:
     <<: *iomd-replica
+    environment:
+      <<: *iomd-replica-env
+      # The name it claims jobs under: stable across container re-creation,
+      # so a restarted replica requeues its own unfinished jobs at once.
+      IOM_REPLICA_ID: iomd-a
     volumes:
       - iom-fleet-a:/var/lib/iom
 
   iomd-b:
     <<: *iomd-replica
+    environment:
+      <<: *iomd-replica-env
+      IOM_REPLICA_ID: iomd-b
     volumes:
       - iom-fleet-b:/var/lib/iom
 

@@ -13,8 +13,9 @@ two iomd replicas on it, nginx with docker/nginx-fleet.conf in front.
   addresses, as the engine's DNS does;
 - an encounter posted through A (a real image, a new instance) is readable
   through B and through nginx: GET /v1/encounters/{id}, and the instance
-  with its procedure through /v1/instances and /v1/instances/{id}; an
-  encounter through B naming A's object_key is filed under that instance;
+  with its procedure through /v1/instances and /v1/instances/{id};
+  encounters through B naming A's object_key, or the recall_id of a recall
+  through A, are filed under that instance;
 - nginx spreads encounters over both replicas (each one's /v1/overview
   counts some);
 - the fault: `kill -9` of A while three clients stream encounters through
@@ -225,7 +226,12 @@ def readable_everywhere(f, first, b, nginx, tls):
                 and {"kind": "object_key", "value": "fleet-check-1"} in
                 (inst or {}).get("explicit_keys", []),
                 f"GET /v1/instances/{iid} through {label}: procedure and object key")
-    # Lookups by key read the database, not the replica's memory.
+
+
+def filed_by_key(f, a, b, iid, image):
+    """Encounters through B that name A's instance by its object_key, or by
+    a recall made through A, are filed under it (looked up in the database,
+    not in B's recognizer)."""
     body = {"task": "microwave", "success": True, "object_key": "fleet-check-1",
             "idempotency_key": "fleet-by-key", "operations": [
                 {"op": "release-latch", "outcome": "succeeded"},
@@ -235,6 +241,18 @@ def readable_everywhere(f, first, b, nginx, tls):
             answer.get("resolved_by") == "object_key",
             f"an encounter through B naming A's object_key is filed under "
             f"instance {iid}: {status} {answer}")
+    status, recall = call(a, "POST", "/v1/recall",
+                          {"task": "microwave", "image": {"data": image}})
+    f.check(status == 200 and (recall or {}).get("hit") and
+            recall.get("instance_id") == iid, f"A recalls instance {iid}: {status}")
+    body = dict(body, idempotency_key="fleet-by-recall",
+                recall_id=(recall or {}).get("recall_id"))
+    del body["object_key"]
+    status, answer = call(b, "POST", "/v1/encounters", body)
+    f.check(status == 201 and (answer or {}).get("instance_id") == iid and
+            answer.get("resolved_by") == "recall",
+            f"an encounter through B with A's recall_id is filed under instance "
+            f"{iid}: {status} {answer}")
 
 
 class Stream:
@@ -315,7 +333,7 @@ def kill_under_load(f, fleet, a, b, nginx, tls, iid):
             replayed.append((key, status))
     f.check(not replayed, f"the {len(stream.unacked)} unacknowledged posts, sent "
             f"again to B with their keys, are stored {replayed[:5]}")
-    total = 2 + len(stream.acked) + len(stream.unacked) + fleet.spread
+    total = 3 + len(stream.acked) + len(stream.unacked) + fleet.spread
     status, inst = call(b, "GET", f"/v1/instances/{iid}")
     f.check(status == 200 and (inst or {}).get("encounters") == total,
             f"the instance counts one encounter per key: "
@@ -423,6 +441,7 @@ def main():
             first = first_encounter(f, a, image)
             readable_everywhere(f, first, b, nginx, tls)
             iid = first.get("instance_id")
+            filed_by_key(f, a, b, iid, image)
             spread(f, fleet, a, b, nginx, tls, iid)
             acked = kill_under_load(f, fleet, a, b, nginx, tls, iid)
             restart_a(f, fleet, a, iid, acked, image)

@@ -12,8 +12,9 @@ docker/docker-compose.yml's services postgres, iomd-a, iomd-b, nginx-fleet
   /run/secrets of a secret the replica mounts and the compose file
   declares; every IOM_* variable it sets is one the built iomd reads
   (`iomd --help` lists it, or the binary holds the name); the VLM is the
-  mock-vlm service on its listen port; its data volume is its own; it
-  carries the network alias nginx-fleet.conf proxies to;
+  mock-vlm service on its listen port; its data volume and its
+  IOM_REPLICA_ID (job leases) are its own; it carries the network alias
+  nginx-fleet.conf proxies to;
 - nginx-fleet mounts docker/nginx-fleet.conf, which is docker/nginx.conf
   but for the upstream line (and comments), naming that alias on
   IOM_LISTEN's port;
@@ -172,6 +173,9 @@ def check(f, source, bin_dir, base, dockerfile, readme, listen_port):
         f.check(svc.get("entrypoint") == ["iomd"], f"{name}: runs iomd")
     f.check(len({tuple(v) for v in volumes}) == len(volumes) and all(volumes),
             f"each replica has its own data volume {volumes}")
+    ids = [env_of(services[n]).get("IOM_REPLICA_ID") for n in REPLICAS]
+    f.check(all(ids) and len(set(ids)) == len(ids),
+            f"each replica claims jobs under its own IOM_REPLICA_ID {ids}")
     for name, svc in services.items():
         bad = [k for k in env_of(svc) if "PASSWORD" in k and not k.endswith("_FILE")]
         f.check(not bad, f"{name}: no password in the compose file {bad}")
