@@ -36,3 +36,6 @@ iom_deploy_check(deploy_rlimit check_rlimit.py ${_bin})
 # nginx-fleet.conf in front; kill -9 of one replica under load loses nothing
 # acknowledged.
 iom_deploy_check(deploy_fleet check_fleet.py ${_bin})
+# (8) docker/postgres-start, the fleet's postgres entrypoint, on this host;
+# iomd connects as the replicas do (TCP, password file).
+iom_deploy_check(deploy_postgres_start check_postgres_start.py ${_bin})
