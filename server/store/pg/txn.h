@@ -27,6 +27,7 @@
 #include "proto/status.h"
 #include "server/store/pg/conn.h"
 #include "server/store/records.h"
+#include "server/store/rows.h"
 #include "server/store/txn.h"
 
 namespace iom::store::pg {
@@ -77,6 +78,8 @@ class PgReadTxn : public virtual ReadTxn {
   StatusOr<std::optional<JobRecord>> FindJobForEncounter(
       int64_t encounter_id, std::optional<std::string_view> kind) override;
   StatusOr<int64_t> CountJobs(JobState state) override;
+  // copy.cc: the table-level copy of rows.h.
+  Status ExportRows(const TableSpec& table, const RowVisitor& visit) override;
 
  protected:
   StatusOr<Result> Query(std::string_view sql, const std::vector<Param>& params,
@@ -135,8 +138,12 @@ class PgWriteTxn final : public WriteTxn, public PgReadTxn {
   Status SetJobProgress(int64_t id, int64_t progress) override;
   StatusOr<int64_t> RequeueRunningJobs(
       const std::vector<std::string>& kinds) override;
+  StatusOr<int64_t> ImportRows(const TableSpec& table,
+                               const std::vector<Row>& rows) override;
 
  private:
+  // setval of one table's id sequence (copy.cc); 1 if it changed.
+  StatusOr<int64_t> ImportIdSequence(const Row& row);
   // Bumps updated_at; kNotFound if the instance does not exist.
   Status TouchInstance(int64_t id);
   // Runs an UPDATE/DELETE of one row by id; kNotFound if none changed.
