@@ -20,7 +20,7 @@ docker/docker-compose.yml's services postgres, iomd-a, iomd-b, nginx-fleet
   IOM_LISTEN's port;
 - no service sets a *PASSWORD* variable other than a *_FILE;
 - secret files exist or live in an operator directory (secrets/) that
-  docker/README.md explains.
+  docker/README.md explains, which git and the build context ignore.
 """
 
 import os
@@ -137,6 +137,12 @@ def check(f, source, bin_dir, base, dockerfile, readme, listen_port):
     if any(n not in services for n in FLEET):
         return
     secrets = base.get("secrets") or {}
+    with open(os.path.join(docker, ".gitignore"), encoding="utf-8") as fh:
+        ignored = {line.strip() for line in fh if line.strip()}
+    with open(os.path.join(docker, "Dockerfile.dockerignore"), encoding="utf-8") as fh:
+        context_ignored = {line.strip() for line in fh if line.strip()}
+    f.check("secrets/" in ignored and "docker/secrets" in context_ignored,
+            "docker/secrets/ is kept out of git and out of the build context")
     for secret, spec in secrets.items():
         path = str((spec or {}).get("file", ""))
         rel = os.path.relpath(os.path.normpath(os.path.join(docker, path)), docker)
