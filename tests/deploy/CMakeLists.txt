@@ -32,3 +32,10 @@ iom_deploy_check(deploy_start check_start.py ${_bin})
 iom_deploy_check(deploy_nginx check_nginx.py ${_bin})
 # (6) iomd logs its open-file limit and warns below --max-connections' need.
 iom_deploy_check(deploy_rlimit check_rlimit.py ${_bin})
+# (7) the fleet profile for real: a throwaway PostgreSQL, two iomd on it,
+# nginx-fleet.conf in front; kill -9 of one replica under load loses nothing
+# acknowledged.
+iom_deploy_check(deploy_fleet check_fleet.py ${_bin})
+# (8) docker/postgres-start, the fleet's postgres entrypoint, on this host;
+# iomd connects as the replicas do (TCP, password file).
+iom_deploy_check(deploy_postgres_start check_postgres_start.py ${_bin})
