@@ -7,6 +7,7 @@ add_library(iom_recog
   embedder.cc
   evidence.cc
   features.cc
+  view_cache.cc
   vote_index.cc
   image.cc
   index.cc
@@ -45,6 +46,7 @@ iom_test(recog_test
     test/key_view_test.cc
     test/key_view_policy_test.cc
     test/vote_index_test.cc
+    test/compact_view_test.cc
     test/onnx_test.cc
     test/prepare_test.cc
     test/recognizer_test.cc

@@ -17,17 +17,11 @@
 #include "server/recog/key_view_policy.h"
 #include "server/recog/prepare.h"
 #include "server/recog/verify.h"
+#include "server/recog/view_cache.h"
 #include "server/recog/vote_index.h"
 
 namespace iom::recog {
 namespace {
-
-struct StoredView {
-  int64_t instance_id;
-  int64_t view_id;
-  KeyView key;
-};
-using ViewPtr = std::shared_ptr<const StoredView>;
 
 double Dot(const std::vector<float>& a, const std::vector<float>& b) {
   if (a.size() != b.size()) return 0;
@@ -49,15 +43,6 @@ double Intersection(const std::vector<float>& a, const std::vector<float>& b) {
   return s;
 }
 
-// Heap bytes of one stored key (vectors, keypoints, descriptors) plus the
-// StoredView, its shared_ptr control block and the three map entries.
-size_t ViewBytes(const KeyView& k) {
-  constexpr size_t kOverhead = sizeof(StoredView) + 3 * 48;
-  return (k.global.capacity() + k.embedding.capacity()) * sizeof(float) +
-         k.keypoints.capacity() * sizeof(Keypoint) + k.descriptors.capacity() +
-         k.embedder_id.capacity() + kOverhead;
-}
-
 std::string Fixed(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.3f", v);
@@ -69,9 +54,11 @@ std::string Fixed(double v) {
 // the recall decision's calibration: the pair model fitted on rendered
 // views before the decision was recalibrated on photographs.
 const ScoreModel& NoveltyScale() {
-  static const ScoreModel m{
-      .bias = -7.601, .w_global = 4.175, .w_hue = 0, .w_inliers = 2.985,
-      .w_area = 0.853};
+  static const ScoreModel m{.bias = -7.601,
+                            .w_global = 4.175,
+                            .w_hue = 0,
+                            .w_inliers = 2.985,
+                            .w_area = 0.853};
   return m;
 }
 
@@ -116,17 +103,18 @@ class Recognizer::Impl {
     }
     verify_.ratio = c.match_ratio;
     verify_.reproj_threshold = c.reproj_threshold_px;
-    evidence_ = EvidenceConfig{.verify = verify_,
-                               .max_verifications = c.max_verifications,
-                               .decisive_inliers = c.decisive_inliers,
-                               .verify_after_decisive =
-                                   c.verify_after_decisive};
+    evidence_ =
+        EvidenceConfig{.verify = verify_,
+                       .max_verifications = c.max_verifications,
+                       .decisive_inliers = c.decisive_inliers,
+                       .verify_after_decisive = c.verify_after_decisive};
     if (embedder_ != nullptr) {
       embedding_index_ = std::make_unique<DescriptorIndex>(
           IndexConfig{.dim = embedder_->dim(),
                       .hnsw_min_size = c.hnsw_min_views,
                       .seed = c.seed});
     }
+    empty_bytes_ = MemoryBytesLocked();
   }
 
   StatusOr<PreparedImage> Prepare(std::string_view bytes,
@@ -171,15 +159,24 @@ class Recognizer::Impl {
     std::shared_lock lock(mu_);
     return !loading_ && !global_index_.graph_deferred();
   }
+  void SetViewLoader(KeyViewLoader loader, size_t cache_bytes) {
+    std::unique_lock lock(mu_);
+    loader_ = std::move(loader);
+    cache_ = std::make_unique<ViewCache>(cache_bytes);
+  }
+  uint64_t view_load_failures() const { return load_failures_.load(); }
 
  private:
   size_t MemoryBytesLocked() const;
-  Status CheckBudgetLocked(const KeyView* key) const;
+  Status CheckBudgetLocked(const KeyView* key,
+                           const KeyView& full = KeyView{}) const;
   Status CheckKeyFormat(const KeyView& key) const;
   std::vector<ViewPtr> Shortlist(const KeyView& query) const;
   double Global(const KeyView& query, const KeyView& view) const;
   Candidate Score(const KeyView& query, const StoredView& view) const;
   void RemoveViewLocked(uint64_t handle);
+  Status Resolve(std::vector<ViewPtr>* views) const;
+  std::vector<ViewPtr> ViewsOfInstance(int64_t instance_id) const;
 
   const RecognizerConfig config_;
   const std::unique_ptr<OnnxEmbedder> embedder_;
@@ -201,6 +198,12 @@ class Recognizer::Impl {
   // indexes already hold.
   bool loading_ = false;
   mutable std::atomic<uint64_t> views_refused_{0};
+  size_t empty_bytes_ = 0;  // MemoryBytesLocked() with no view
+  // Compact mode (SetViewLoader): views_ holds compact views, full keys come
+  // from cache_ or loader_. Set before the first AddView.
+  KeyViewLoader loader_;
+  std::unique_ptr<ViewCache> cache_;
+  mutable std::atomic<uint64_t> load_failures_{0};
 };
 
 StatusOr<PreparedImage> Recognizer::Impl::Prepare(
@@ -239,6 +242,11 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
       std::make_shared<StoredView>(StoredView{instance_id, view_id, key});
   if (embedder_ == nullptr) view->key.embedding.clear();
   std::unique_lock lock(mu_);
+  // Compact mode: the indexes take what they need from the full key, which
+  // then waits in the cache (a new view is often verified soon).
+  const ViewPtr stored = loader_ ? std::make_shared<StoredView>(StoredView{
+                                       instance_id, view_id, KeyView{}})
+                                 : ViewPtr(view);
   if (auto it = handle_of_view_.find(view_id); it != handle_of_view_.end()) {
     if (views_.at(it->second)->instance_id != instance_id) {
       return Conflict("key view " + std::to_string(view_id) +
@@ -246,7 +254,7 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
     }
     RemoveViewLocked(it->second);
   } else {
-    IOM_RETURN_IF_ERROR(CheckBudgetLocked(&view->key));
+    IOM_RETURN_IF_ERROR(CheckBudgetLocked(&stored->key, view->key));
   }
   const uint64_t handle = static_cast<uint64_t>(view_id);
   if (!(loading_ && global_index_.Holds(handle, view->key.global))) {
@@ -264,8 +272,9 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
     vote_index_->Add(handle, view->key.descriptors.data(),
                      view->key.keypoints.size());
   }
-  view_bytes_ += ViewBytes(view->key);
-  views_.emplace(handle, std::move(view));
+  view_bytes_ += ViewBytes(stored->key);
+  views_.emplace(handle, stored);
+  if (cache_ != nullptr) cache_->Put(handle, view);
   handle_of_view_[view_id] = handle;
   views_of_instance_[instance_id].push_back(handle);
   return Status::Ok();
@@ -277,6 +286,7 @@ void Recognizer::Impl::RemoveViewLocked(uint64_t handle) {
   const ViewPtr view = it->second;
   view_bytes_ -= ViewBytes(view->key);
   views_.erase(it);
+  if (cache_ != nullptr) cache_->Erase(handle);
   handle_of_view_.erase(view->view_id);
   global_index_.Remove(handle);
   if (embedding_index_ != nullptr) embedding_index_->Remove(handle);
@@ -330,6 +340,79 @@ std::vector<ViewPtr> Recognizer::Impl::Shortlist(const KeyView& query) const {
   return out;
 }
 
+std::vector<ViewPtr> Recognizer::Impl::ViewsOfInstance(
+    int64_t instance_id) const {
+  std::vector<ViewPtr> views;
+  std::shared_lock lock(mu_);
+  auto it = views_of_instance_.find(instance_id);
+  if (it != views_of_instance_.end()) {
+    for (uint64_t h : it->second) views.push_back(views_.at(h));
+  }
+  return views;
+}
+
+// Compact mode: replaces the compact views in *views by full ones, from the
+// cache or one loader call per instance. A view that cannot be loaded is
+// left out and counted; the first error is returned, the rest of the list
+// stays usable. A loaded key is cached only while the compact view it was
+// asked for is still the stored one (a replacement racing the load must not
+// leave the old key in the cache).
+Status Recognizer::Impl::Resolve(std::vector<ViewPtr>* views) const {
+  if (!loader_) return Status::Ok();
+  Status first = Status::Ok();
+  std::unordered_map<int64_t, std::vector<size_t>> missing;  // by instance
+  for (size_t i = 0; i < views->size(); ++i) {
+    ViewPtr full = cache_->Find(static_cast<uint64_t>((*views)[i]->view_id));
+    if (full != nullptr) {
+      (*views)[i] = std::move(full);
+    } else {
+      missing[(*views)[i]->instance_id].push_back(i);
+    }
+  }
+  std::vector<bool> drop(views->size(), false);
+  for (const auto& [instance, positions] : missing) {
+    StatusOr<std::vector<LoadedKeyView>> loaded = loader_(instance);
+    std::unordered_map<int64_t, ViewPtr> by_id;
+    if (loaded.ok()) {
+      for (LoadedKeyView& l : *loaded) {
+        if (!CheckKeyFormat(l.key).ok()) continue;
+        if (embedder_ == nullptr) l.key.embedding.clear();
+        by_id[l.view_id] = std::make_shared<StoredView>(
+            StoredView{instance, l.view_id, std::move(l.key)});
+      }
+    }
+    std::shared_lock lock(mu_);
+    for (size_t p : positions) {
+      const ViewPtr compact = (*views)[p];
+      auto found = by_id.find(compact->view_id);
+      if (found == by_id.end()) {
+        drop[p] = true;
+        if (first.ok()) {
+          first = Status(
+              loaded.ok() ? StatusCode::kNotFound : loaded.status().code(),
+              "loading key view " + std::to_string(compact->view_id) +
+                  " of instance " + std::to_string(instance) + ": " +
+                  (loaded.ok() ? std::string("not in the store")
+                               : loaded.status().message()));
+        }
+        continue;
+      }
+      (*views)[p] = found->second;
+      auto now = views_.find(static_cast<uint64_t>(compact->view_id));
+      if (now != views_.end() && now->second == compact) {
+        cache_->Put(static_cast<uint64_t>(compact->view_id), found->second);
+      }
+    }
+  }
+  size_t kept = 0;
+  for (size_t i = 0; i < views->size(); ++i) {
+    if (!drop[i]) (*views)[kept++] = std::move((*views)[i]);
+  }
+  load_failures_.fetch_add(views->size() - kept);
+  views->resize(kept);
+  return first;
+}
+
 double Recognizer::Impl::Global(const KeyView& query,
                                 const KeyView& view) const {
   double g = Intersection(query.global, view.global);
@@ -360,8 +443,10 @@ Recognition Recognizer::Impl::Recognize(
   // runs unlocked.
   std::vector<std::vector<ViewPtr>> held;
   std::vector<std::vector<ViewRef>> lists;
+  Status load = Status::Ok();
   for (const KeyView& q : queries) {
     held.push_back(Shortlist(q));
+    if (Status s = Resolve(&held.back()); load.ok()) load = s;
     lists.emplace_back();
     for (const ViewPtr& v : held.back()) {
       lists.back().push_back(ViewRef{v->instance_id, &v->key});
@@ -371,8 +456,13 @@ Recognition Recognizer::Impl::Recognize(
       queries, lists,
       [this](const KeyView& q, const KeyView& v) { return Global(q, v); },
       evidence_);
+  // Compact mode: views the store could not give are left out; the reason
+  // says so (a recall still answers from the others).
+  const std::string load_note =
+      load.ok() ? ""
+                : "; some shortlisted key views left out: " + load.ToString();
   if (r.candidates.empty()) {
-    r.reason = "no stored key views";
+    r.reason = "no stored key views" + load_note;
     return r;
   }
   r.confidence = DecideBest(config_.score, &r.candidates);
@@ -383,29 +473,23 @@ Recognition Recognizer::Impl::Recognize(
   }
   const Candidate& top = r.candidates.front();
   if (r.hit) r.instance_id = top.instance_id;
-  r.reason = std::string(r.hit ? "hit" : "miss") + ": best instance " +
-             std::to_string(top.instance_id) + " confidence " +
-             Fixed(r.confidence) + " (threshold " +
-             Fixed(config_.accept_threshold) + "; global " +
-             Fixed(top.global_similarity) + ", " + std::to_string(top.inliers) +
-             " inliers, " + std::to_string(queries.size()) + " frame(s))";
+  r.reason =
+      std::string(r.hit ? "hit" : "miss") + ": best instance " +
+      std::to_string(top.instance_id) + " confidence " + Fixed(r.confidence) +
+      " (threshold " + Fixed(config_.accept_threshold) + "; global " +
+      Fixed(top.global_similarity) + ", " + std::to_string(top.inliers) +
+      " inliers, " + std::to_string(queries.size()) + " frame(s))" + load_note;
   return r;
 }
 
 bool Recognizer::Impl::IsNovelView(int64_t instance_id,
                                    const KeyView& key) const {
-  std::vector<ViewPtr> views;
-  {
-    std::shared_lock lock(mu_);
-    auto it = views_of_instance_.find(instance_id);
-    if (it != views_of_instance_.end()) {
-      if (it->second.size() >=
-          static_cast<size_t>(config_.max_views_per_instance)) {
-        return false;
-      }
-      for (uint64_t h : it->second) views.push_back(views_.at(h));
-    }
+  std::vector<ViewPtr> views = ViewsOfInstance(instance_id);
+  if (views.size() >= static_cast<size_t>(config_.max_views_per_instance)) {
+    return false;
   }
+  // A view that cannot be compared is not taken as novel.
+  if (!Resolve(&views).ok()) return false;
   for (const ViewPtr& v : views) {
     if (Score(key, *v).score >= config_.novelty_threshold) return false;
   }
@@ -417,14 +501,8 @@ bool Recognizer::Impl::IsNovelView(int64_t instance_id,
 StatusOr<KeyViewDecision> Recognizer::Impl::DecideKeyView(
     int64_t instance_id, const KeyView& key) const {
   IOM_RETURN_IF_ERROR(CheckKeyFormat(key));
-  std::vector<ViewPtr> views;
-  {
-    std::shared_lock lock(mu_);
-    auto it = views_of_instance_.find(instance_id);
-    if (it != views_of_instance_.end()) {
-      for (uint64_t h : it->second) views.push_back(views_.at(h));
-    }
-  }
+  std::vector<ViewPtr> views = ViewsOfInstance(instance_id);
+  IOM_RETURN_IF_ERROR(Resolve(&views));
   std::vector<StoredViewSimilarity> sims(views.size());
   for (size_t i = 0; i < views.size(); ++i) {
     sims[i].view_id = views[i]->view_id;
@@ -455,18 +533,31 @@ size_t Recognizer::Impl::MemoryBytesLocked() const {
   size_t bytes = view_bytes_ + global_index_.MemoryBytes();
   if (embedding_index_ != nullptr) bytes += embedding_index_->MemoryBytes();
   if (vote_index_ != nullptr) bytes += vote_index_->MemoryBytes();
+  if (cache_ != nullptr) bytes += cache_->bytes();
   return bytes;
 }
 
 // Refuses rather than evicts: which views a robot can do without is not the
 // recognizer's call (docs/recognition.md#scale).
-Status Recognizer::Impl::CheckBudgetLocked(const KeyView* key) const {
+Status Recognizer::Impl::CheckBudgetLocked(const KeyView* key,
+                                           const KeyView& full) const {
   if (config_.max_index_bytes == 0) return Status::Ok();
   const size_t used = MemoryBytesLocked();
-  // The view's key plus its share of the indexes, as the average view.
-  const size_t per_view = views_.empty()
-                              ? (key != nullptr ? ViewBytes(*key) : 0)
-                              : (used + views_.size() - 1) / views_.size();
+  // What one more view adds: with its key, what the key takes (the
+  // stored part, its vectors in the indexes, its vote entries); without,
+  // the average view's share past the empty indexes' fixed part (the vote
+  // tables' bucket arrays).
+  const size_t n = views_.size();
+  size_t per_view = n == 0 ? 0 : (used - std::min(used, empty_bytes_)) / n;
+  if (key != nullptr) {
+    const size_t votes =
+        vote_index_ == nullptr
+            ? 0
+            : std::min<size_t>(full.keypoints.size(), kVoteMaxPerView) *
+                  kVoteTables * sizeof(uint32_t);
+    per_view = ViewBytes(*key) + votes +
+               (full.global.size() + full.embedding.size()) * sizeof(float);
+  }
   if (used + per_view <= config_.max_index_bytes) return Status::Ok();
   views_refused_.fetch_add(1);
   return Status(
@@ -610,6 +701,12 @@ size_t Recognizer::IndexMemoryBytes() const {
   return impl_->IndexMemoryBytes();
 }
 uint64_t Recognizer::views_refused() const { return impl_->views_refused(); }
+void Recognizer::SetViewLoader(KeyViewLoader loader, size_t cache_bytes) {
+  impl_->SetViewLoader(std::move(loader), cache_bytes);
+}
+uint64_t Recognizer::view_load_failures() const {
+  return impl_->view_load_failures();
+}
 Status Recognizer::CheckIndexBudget() const {
   return impl_->CheckIndexBudget();
 }

@@ -40,6 +40,7 @@
 #include "proto/status.h"
 #include "server/recog/image.h"
 #include "server/recog/key_view.h"
+#include "server/recog/view_cache.h"
 
 namespace iom::recog {
 
@@ -305,6 +306,16 @@ class Recognizer {
   Status CheckIndexBudget() const;
   // AddView and CheckIndexBudget refusals since start.
   uint64_t views_refused() const;
+
+  // Compact key views (view_cache.h, docs/recognition.md#scale). Call before
+  // the first AddView: from then on AddView keeps in memory only what the
+  // shortlists need, and Recognize, DecideKeyView and IsNovelView fetch the
+  // full keys of the views they verify through `loader`, keeping the most
+  // recently used within `cache_bytes`. A view the loader cannot give is
+  // left out of that recall (Recognition::reason says so, counted in
+  // view_load_failures); DecideKeyView returns the error.
+  void SetViewLoader(KeyViewLoader loader, size_t cache_bytes);
+  uint64_t view_load_failures() const;
 
  private:
   class Impl;

@@ -8,8 +8,14 @@
 // views of the same object share many local features whatever the colours.
 // Recognizer verifies the union of both shortlists.
 //
-// Cost: tables × descriptors-per-view entries of 8 bytes per stored view
-// (about 10 KB per view at the defaults).
+// Cost, compact for 10^6 views in a few GB (docs/recognition.md#scale): a
+// view is a 32-bit slot, so an entry is 4 bytes, tables x max_per_view of
+// them per view (4.8 KB at the defaults, buckets grown by 1/8 so the slack
+// stays small), plus ~40 bytes for the label maps. Nothing else is kept per
+// view: Remove marks the slot dead (Search ignores it) and the dead entries
+// are swept out of the buckets in one pass once they are an eighth of all
+// (O(entries), about a second at 10^6 views, amortised over that many
+// removals); only then are the slots reused.
 //
 // Thread-safety: none; Recognizer guards it with its own lock.
 #ifndef IOM_SERVER_RECOG_VOTE_INDEX_H_
@@ -17,8 +23,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
+
+#include "proto/status.h"
 
 namespace iom::recog {
 
@@ -28,7 +38,8 @@ namespace iom::recog {
 // four tables give it 1 - (1 - p)^4 (0.73) to vote, while a query of 500
 // descriptors still makes only 2,000 bucket lookups.
 inline constexpr int kVoteTables = 4;
-// 16 bits: 65,536 buckets per table, so 10^5 views x 300 descriptors fill a
+// 16 bits (the most a table may have: buckets are a dense array of 2^bits):
+// 65,536 buckets per table, so 10^5 views x 300 descriptors fill a
 // bucket with ~460 entries on average (uniform hashes; real ones are
 // skewed, hence the stop-word cap); each extra bit halves the noise per
 // bucket but also lowers p above.
@@ -64,19 +75,35 @@ class VoteIndex {
   // with fewer than `min_votes` are left out.
   std::vector<uint64_t> Search(const uint8_t* descriptors, size_t count,
                                size_t k, int min_votes = 3) const;
-  size_t size() const { return keys_of_.size(); }
-  // Estimate of the heap held: 8 bytes per bucket entry plus 4 per key of
-  // keys_of_, and the map nodes (bucket vectors, one node per label).
+  size_t size() const { return slot_of_.size(); }
+  // Estimate of the heap held: the bucket arrays (capacity, less the dead
+  // entries the next sweep frees), the slot table and the label map.
   size_t MemoryBytes() const;
 
+  // The whole index as bytes (for the saved index, index_file.h), and back.
+  // Decode checks every count against the bytes present and the config
+  // (tables, bits); kDataLoss when they do not fit. The CRC is the
+  // caller's (the saved file has one).
+  std::string Encode() const;
+  Status Decode(std::string_view bytes);
+
  private:
+  static constexpr uint64_t kDead = ~uint64_t{0};
   uint32_t Hash(int table, const uint8_t* descriptor) const;
+  uint32_t NewSlot(uint64_t label);
+  void Push(std::vector<uint32_t>& bucket, uint32_t slot);
+  void Sweep();
 
   VoteIndexConfig config_;
   std::vector<std::vector<int>> bit_positions_;  // per table
-  std::vector<std::unordered_map<uint32_t, std::vector<uint64_t>>> tables_;
-  std::unordered_map<uint64_t, std::vector<uint32_t>> keys_of_;  // per label
-  size_t entries_ = 0;  // bucket entries over all tables
+  // tables_[t][hash]: slots of the views with a descriptor in the bucket.
+  std::vector<std::vector<std::vector<uint32_t>>> tables_;
+  std::vector<uint64_t> label_of_slot_;  // kDead: removed, not yet swept
+  std::unordered_map<uint64_t, uint32_t> slot_of_;
+  std::vector<uint32_t> free_slots_;  // swept dead slots
+  size_t entries_ = 0;                // bucket entries, dead included
+  size_t dead_entries_ = 0;
+  std::vector<uint32_t> entries_of_slot_;  // entries per slot, for the sweep
 };
 
 }  // namespace iom::recog

@@ -64,7 +64,8 @@ class RecognizerIndexTest : public ::testing::Test {
   }
   static void AddAll(Recognizer& r, const Views& views) {
     for (const auto& [id, v] : views) {
-      ASSERT_TRUE(r.AddView(v.instance, id, v.key).ok());
+      const Status s = r.AddView(v.instance, id, v.key);
+      ASSERT_TRUE(s.ok()) << s.ToString();
     }
   }
   std::string Path() const { return (dir_ / "recog-index").string(); }
@@ -152,9 +153,11 @@ TEST_F(RecognizerIndexTest, BudgetRefusesNewViewsButAllowsReplacing) {
   Views first3(views_.begin(), std::next(views_.begin(), 3));
   AddAll(*unbounded, first3);
   const size_t three = unbounded->IndexMemoryBytes();
-  ASSERT_GT(three, 0u);
+  // The empty indexes' fixed part (the vote tables' bucket arrays) aside.
+  const size_t one = (three - Make()->IndexMemoryBytes()) / 3;
+  ASSERT_GT(one, 0u);
   // Room for three views and half of a fourth.
-  auto r = Make(three + three / 6);
+  auto r = Make(three + one / 2);
   AddAll(*r, first3);
   const View& fourth = views_.at(4);
   const Status refused = r->AddView(fourth.instance, 4, fourth.key);
@@ -167,7 +170,7 @@ TEST_F(RecognizerIndexTest, BudgetRefusesNewViewsButAllowsReplacing) {
   // Room again once a view goes.
   r->RemoveView(3);
   EXPECT_TRUE(r->AddView(fourth.instance, 4, fourth.key).ok());
-  EXPECT_LE(r->IndexMemoryBytes(), three + three / 6);
+  EXPECT_LE(r->IndexMemoryBytes(), three + one / 2);
 }
 
 }  // namespace

@@ -78,5 +78,62 @@ TEST(VoteIndexTest, BucketsSharedByTooManyViewsAreNotCounted) {
   EXPECT_EQ(index.Search(own[9].data(), 50, 1), std::vector<uint64_t>{10});
 }
 
+TEST(VoteIndexTest, RemovedViewsAreSweptAndTheirSlotsReused) {
+  std::mt19937 rng(6);
+  VoteIndex index({});
+  std::vector<std::vector<uint8_t>> views;
+  for (uint64_t label = 1; label <= 40; ++label) {
+    views.push_back(RandomDescriptors(60, rng));
+    index.Add(label, views.back().data(), 60);
+  }
+  const size_t full = index.MemoryBytes();
+  // Removing 30 of 40 passes the sweep threshold (an eighth dead).
+  for (uint64_t label = 1; label <= 30; ++label) index.Remove(label);
+  EXPECT_EQ(index.size(), 10u);
+  EXPECT_LT(index.MemoryBytes(), full);
+  for (uint64_t label = 1; label <= 30; ++label) {
+    EXPECT_TRUE(index.Search(views[label - 1].data(), 60, 3).empty()) << label;
+  }
+  // New views take the swept slots and are found under their own labels;
+  // the survivors still are.
+  for (uint64_t label = 101; label <= 130; ++label) {
+    index.Add(label, views[label - 101].data(), 60);
+  }
+  for (uint64_t label = 101; label <= 130; ++label) {
+    EXPECT_EQ(index.Search(views[label - 101].data(), 60, 1),
+              std::vector<uint64_t>{label});
+  }
+  EXPECT_EQ(index.Search(views[34].data(), 60, 1), std::vector<uint64_t>{35});
+  EXPECT_EQ(index.size(), 40u);
+}
+
+TEST(VoteIndexTest, EncodedIndexDecodesToTheSameAnswers) {
+  std::mt19937 rng(7);
+  VoteIndex index({});
+  std::vector<std::vector<uint8_t>> views;
+  for (uint64_t label = 1; label <= 20; ++label) {
+    views.push_back(RandomDescriptors(50, rng));
+    index.Add(label * 7, views.back().data(), 50);
+  }
+  index.Remove(14);  // dead, not yet swept: not in the decoded index
+  VoteIndex copy({});
+  ASSERT_TRUE(copy.Decode(index.Encode()).ok());
+  EXPECT_EQ(copy.size(), 19u);
+  for (uint64_t label = 1; label <= 20; ++label) {
+    const std::vector<uint8_t> q = Perturb(views[label - 1], 8, rng);
+    EXPECT_EQ(copy.Search(q.data(), 50, 3), index.Search(q.data(), 50, 3));
+  }
+  EXPECT_TRUE(copy.Search(views[1].data(), 50, 3).empty());
+  // Torn or from another layout: kDataLoss, the index unchanged.
+  std::string bytes = index.Encode();
+  EXPECT_EQ(copy.Decode(bytes.substr(0, bytes.size() - 3)).code(),
+            StatusCode::kDataLoss);
+  VoteIndexConfig other;
+  other.tables = 3;
+  VoteIndex wrong(other);
+  EXPECT_EQ(wrong.Decode(bytes).code(), StatusCode::kDataLoss);
+  EXPECT_EQ(copy.size(), 19u);
+}
+
 }  // namespace
 }  // namespace iom::recog
