@@ -113,6 +113,13 @@ void AddMemoryOptions(CLI::App& app, DaemonConfig& c) {
       ->envname("IOM_INDEX_SAVE_INTERVAL_S")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--key-view-cache-mb", c.key_view_cache_mb,
+                 "recognition: MiB of full key views kept in memory; the "
+                 "rest are read from the store when verified (-1: all in "
+                 "memory)")
+      ->envname("IOM_KEY_VIEW_CACHE_MB")
+      ->check(CLI::Range(-1, 1 << 20))
+      ->capture_default_str();
   app.add_option("--add-key-views", c.add_key_views,
                  "add encounter frames as key views")
       ->envname("IOM_ADD_KEY_VIEWS")
@@ -354,6 +361,7 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "qr = " << c.qr << "\n"
       << "max-index-memory-mb = " << c.max_index_memory_mb << "\n"
       << "index-save-interval-s = " << c.index_save_interval_s << "\n"
+      << "key-view-cache-mb = " << c.key_view_cache_mb << "\n"
       << "add-key-views = " << c.add_key_views << "\n"
       << "max-recall-frames = " << c.max_recall_frames << "\n"
       << "key-view-workers = " << c.key_view_workers << "\n"

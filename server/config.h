@@ -55,6 +55,10 @@ struct DaemonConfig {
   // (also at clean shutdown; 0: only then).
   int max_index_memory_mb = 0;
   int index_save_interval_s = 300;
+  // Compact key views: the full keys (local features) of at most this many
+  // MiB stay cached, the others are read from the store when verified;
+  // -1: every key decoded in memory (the way before issue 18).
+  int key_view_cache_mb = 256;
   // Memory.
   bool add_key_views = false;       // component
   int max_recall_frames = 0;        // component; frames of one recall

@@ -116,6 +116,14 @@ void AddIndexMetrics(metrics::Registry& registry, recog::Recognizer* r,
       "Key views refused by the index memory budget since start",
       [r] { return static_cast<double>(r->views_refused()); });
   registry.AddCallbackGauge(
+      "iom_recog_key_view_cache_bytes",
+      "Bytes of full key views cached (bounded by --key-view-cache-mb)",
+      [r] { return static_cast<double>(r->ViewCacheBytes()); });
+  registry.AddCallbackGauge(
+      "iom_recog_key_view_load_failures",
+      "Shortlisted key views whose key the store could not give since start",
+      [r] { return static_cast<double>(r->view_load_failures()); });
+  registry.AddCallbackGauge(
       "iom_recog_index_complete",
       "1 when the recognition index is loaded or rebuilt, 0 while building",
       [index] { return index->complete() ? 1.0 : 0.0; });
@@ -255,6 +263,12 @@ Status Daemon::OpenMemory(const DaemonConfig& config) {
   parts_->index = std::make_unique<IndexKeeper>(
       parts_->store.get(), parts_->recognizer.get(),
       config.data_dir + "/recog-index", config.index_save_interval_s);
+  if (config.key_view_cache_mb >= 0) {
+    // Compact key views (docs/recognition.md#scale): before any AddView.
+    parts_->recognizer->SetViewLoader(
+        IndexKeeper::StoreLoader(parts_->store.get()),
+        static_cast<size_t>(config.key_view_cache_mb) << 20);
+  }
   parts_->index->BeforeLoad();
   IOM_RETURN_IF_ERROR(parts_->memory->Load());
   parts_->index->AfterLoad();

@@ -25,6 +25,24 @@ IndexKeeper::~IndexKeeper() {
   if (thread_.joinable()) thread_.join();
 }
 
+recog::KeyViewLoader IndexKeeper::StoreLoader(store::Store* store) {
+  return
+      [store](
+          int64_t instance_id) -> StatusOr<std::vector<recog::LoadedKeyView>> {
+        std::vector<recog::LoadedKeyView> out;
+        IOM_RETURN_IF_ERROR(store->Read([&](store::ReadTxn& txn) -> Status {
+          IOM_ASSIGN_OR_RETURN(std::vector<store::KeyViewRecord> records,
+                               txn.ListKeyViews(instance_id));
+          for (const store::KeyViewRecord& r : records) {
+            StatusOr<recog::KeyView> key = recog::DecodeKeyView(r.descriptor);
+            if (key.ok()) out.push_back({r.id, std::move(key).value()});
+          }
+          return Status::Ok();
+        }));
+        return out;
+      };
+}
+
 StatusOr<uint64_t> IndexKeeper::StoreSeq() const {
   int64_t seq = 0;
   IOM_RETURN_IF_ERROR(store_->Read([&](store::ReadTxn& txn) -> Status {

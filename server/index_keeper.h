@@ -25,6 +25,7 @@
 #include <thread>
 
 #include "proto/status.h"
+#include "server/recog/view_cache.h"
 
 namespace iom::recog {
 class Recognizer;
@@ -43,6 +44,11 @@ class IndexKeeper {
   ~IndexKeeper();
   IndexKeeper(const IndexKeeper&) = delete;
   IndexKeeper& operator=(const IndexKeeper&) = delete;
+
+  // The loader of compact key views (recog/view_cache.h): the instance's
+  // stored keys, decoded, from one read of the store (ListKeyViews). Keys of
+  // another format are left out (the recognizer does not hold them either).
+  static recog::KeyViewLoader StoreLoader(store::Store* store);
 
   void BeforeLoad();
   void AfterLoad();

@@ -5,6 +5,7 @@ add_executable(iom-recog-bench
   accuracy.cc
   calibrate.cc
   dataset.cc
+  gallery.cc
   latency.cc
   main.cc
   metrics.cc

@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench/recog/gallery.h"
+
 namespace iom::recog::bench {
 namespace {
 
@@ -121,8 +123,7 @@ std::unique_ptr<Recognizer> Register(const RecognizerConfig& base_config,
                                          registered) {
   RecognizerConfig config = base_config;
   config.max_candidates = 1000;  // every registered object
-  std::unique_ptr<Recognizer> rec =
-      std::move(Recognizer::Create(config)).value();
+  std::unique_ptr<Recognizer> rec = MakeRecognizer(config);
   int64_t view_id = 1;
   for (const auto& [k, f] : frames) {
     const auto [obj, deg, role] = k;
@@ -130,7 +131,7 @@ std::unique_ptr<Recognizer> Register(const RecognizerConfig& base_config,
         std::find(objects.begin(), objects.end(), obj) == objects.end()) {
       continue;
     }
-    if (!rec->AddView(obj, view_id++, f.key).ok()) continue;
+    if (!AddStoredView(*rec, obj, view_id++, f.key).ok()) continue;
     (*registered)[obj].push_back(&f);
   }
   return rec;

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "bench/recog/gallery.h"
 #include "bench/recog/metrics.h"
 #include "server/recog/index.h"
 
@@ -171,13 +172,13 @@ std::vector<LatencyRow> DecodeLatency(const std::string& jpeg, int samples) {
 std::unique_ptr<Recognizer> Populate(const RecognizerConfig& config,
                                      const std::vector<KeyView>& pool,
                                      size_t n) {
-  auto rec = std::move(Recognizer::Create(config)).value();
+  auto rec = MakeRecognizer(config);
   std::mt19937_64 rng(config.seed);
   for (size_t i = 0; i < n; ++i) {
     KeyView k = pool[i % pool.size()];
     k.global = SyntheticGlobal(static_cast<int>(k.global.size()), rng);
-    (void)rec->AddView(static_cast<int64_t>(i) + 1000,
-                       static_cast<int64_t>(i) + 1000, k);
+    (void)AddStoredView(*rec, static_cast<int64_t>(i) + 1000,
+                        static_cast<int64_t>(i) + 1000, k);
   }
   return rec;
 }

@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "bench/recog/accuracy.h"
+#include "bench/recog/gallery.h"
 #include "bench/recog/latency.h"
 #include "bench/recog/scale.h"
 #include "bench/recog/sim.h"
@@ -285,7 +286,15 @@ int main(int argc, char** argv) {
   app.add_option("--scale-sizes", scale_sizes,
                  "views per scale run (default 10000 100000 1000000)")
       ->delimiter(',');
+  bool compact_views = false;
+  size_t view_cache_mb = 256;
+  app.add_flag("--compact-views", compact_views,
+               "recognizers keep compact key views and load the verified "
+               "ones' keys on demand, as iomd (docs/recognition.md#scale)");
+  app.add_option("--view-cache-mb", view_cache_mb,
+                 "with --compact-views: cache of full keys (default 256)");
   CLI11_PARSE(app, argc, argv);
+  SetCompactViews(compact_views, view_cache_mb << 20);
   cv::setNumThreads(threads);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // tables appear as they finish
 
@@ -325,11 +334,14 @@ int main(int argc, char** argv) {
                          {"quick", quick},
                          {"accept_threshold", config.accept_threshold},
                          {"objects", coil.objects.size()}};
-  std::printf("# iom-recog-bench: %zu objects, local features %s%s\n",
-              coil.objects.size(), local.c_str(), quick ? ", quick" : "");
+  std::printf("# iom-recog-bench: %zu objects, local features %s%s%s\n",
+              coil.objects.size(), local.c_str(), quick ? ", quick" : "",
+              compact_views ? ", compact views" : "");
+  json["compact_views"] = compact_views;
   if (scale) {
     ScaleOptions sc;
     sc.config = config;
+    sc.view_cache_bytes = view_cache_mb << 20;
     if (!scale_sizes.empty()) sc.sizes = scale_sizes;
     PrintScale(RunScale(coil, sc), &json);
     no_accuracy = no_latency = true;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "bench/recog/gallery.h"
 #include "bench/recog/latency.h"
 #include "bench/recog/metrics.h"
 
@@ -70,19 +71,50 @@ Views MakeViews(const Recognizer& rec, const Coil& coil) {
   return v;
 }
 
-// What iomd's start does per stored view: decode the blob, AddView. The
-// global vector is regenerated from the view's seed, as if stored.
+// The stored key of view `id` (1-based): blob (id - 1) % pool under the
+// view's own synthetic global vector, as if stored.
+StatusOr<KeyView> StoredKey(const Views& v, int64_t id, uint64_t seed) {
+  const size_t i = static_cast<size_t>(id - 1);
+  StatusOr<KeyView> key = DecodeKeyView(v.blobs[i % v.blobs.size()]);
+  if (!key.ok()) return key;
+  std::mt19937_64 rng(seed * 1'000'003 + i);
+  key->global = SyntheticGlobal(static_cast<int>(key->global.size()), rng);
+  return key;
+}
+
+// Four views per instance: view id -> instance id / 4 + 1.
+std::unique_ptr<Recognizer> Make(const Views& v, size_t n,
+                                 const ScaleOptions& o) {
+  auto rec = std::move(Recognizer::Create(o.config)).value();
+  if (!CompactViews()) return rec;
+  // Compact views: the verified views' keys are decoded from the blobs on
+  // demand, as iomd's loader decodes the store's.
+  const uint64_t seed = o.config.seed;
+  rec->SetViewLoader(
+      [&v, n, seed](int64_t instance) -> StatusOr<std::vector<LoadedKeyView>> {
+        std::vector<LoadedKeyView> out;
+        for (int64_t id = std::max<int64_t>(1, (instance - 1) * 4);
+             id < instance * 4 && id <= static_cast<int64_t>(n); ++id) {
+          if (id / 4 + 1 != instance) continue;
+          IOM_ASSIGN_OR_RETURN(KeyView key, StoredKey(v, id, seed));
+          out.push_back({id, std::move(key)});
+        }
+        return out;
+      },
+      o.view_cache_bytes);
+  return rec;
+}
+
+// What iomd's start does per stored view: decode the blob, AddView.
 double AddAll(Recognizer& rec, const Views& v, size_t n, uint64_t seed,
               double* last_tenth_per_s) {
-  std::mt19937_64 rng(seed);
   const auto t0 = WallClock::now();
   auto tenth = t0;
   for (size_t i = 0; i < n; ++i) {
     if (i == n - n / 10) tenth = WallClock::now();
-    StatusOr<KeyView> key = DecodeKeyView(v.blobs[i % v.blobs.size()]);
-    if (!key.ok()) continue;
-    key->global = SyntheticGlobal(static_cast<int>(key->global.size()), rng);
     const int64_t id = static_cast<int64_t>(i) + 1;
+    StatusOr<KeyView> key = StoredKey(v, id, seed);
+    if (!key.ok()) continue;
     (void)rec.AddView(id / 4 + 1, id, *key);
   }
   const auto t1 = WallClock::now();
@@ -113,7 +145,7 @@ ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
   {
     // Start without a saved index: every view into the exact scan, then
     // the graph (iomd builds it in the background, not ready meanwhile).
-    auto rec = std::move(Recognizer::Create(o.config)).value();
+    auto rec = Make(v, n, o);
     rec->DeferIndexGraph();
     const auto t0 = WallClock::now();
     const std::clock_t c0 = std::clock();
@@ -136,7 +168,7 @@ ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
   {
     // Start with the saved index (as iomd: load, add the stored views,
     // replay).
-    auto rec = std::move(Recognizer::Create(o.config)).value();
+    auto rec = Make(v, n, o);
     const auto t0 = WallClock::now();
     const std::clock_t c0 = std::clock();
     Status loaded = rec->LoadIndex(path, n);

@@ -21,6 +21,8 @@ struct ScaleOptions {
   int recall_samples = 100;
   std::string dir;  // where the index is saved; default: a temp dir
   RecognizerConfig config;
+  // With --compact-views (gallery.h): the full-key cache.
+  size_t view_cache_bytes = size_t{256} << 20;
 };
 
 struct ScaleRow {

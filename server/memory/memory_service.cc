@@ -71,6 +71,12 @@ Status MemoryService::Load() {
     }
     return txn.ForEachKeyView(
         [&](int64_t instance, int64_t view, std::string_view blob) -> Status {
+          // Unchanged since the saved index: nothing to decode (issue 18).
+          if (recognizer_->HoldsStoredView(instance, view,
+                                           recog::KeyViewBlobCrc(blob))) {
+            ++views;
+            return Status::Ok();
+          }
           StatusOr<recog::KeyView> key = recog::DecodeKeyView(blob);
           Status added = key.ok() ? recognizer_->AddView(instance, view, *key)
                                   : key.status();

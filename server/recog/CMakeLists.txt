@@ -8,6 +8,7 @@ add_library(iom_recog
   evidence.cc
   features.cc
   view_cache.cc
+  view_state.cc
   vote_index.cc
   image.cc
   index.cc

@@ -174,6 +174,12 @@ std::string EncodeKeyView(const KeyView& key) {
   return std::move(w.out());
 }
 
+uint32_t KeyViewBlobCrc(std::string_view blob) {
+  if (blob.size() < 4) return 0;
+  Reader r(blob.substr(blob.size() - 4));
+  return r.U32();
+}
+
 StatusOr<KeyView> DecodeKeyView(std::string_view blob) {
   if (blob.size() < kMagic.size() + 2 + 4 || blob.substr(0, 4) != kMagic) {
     return Corrupt("bad magic or too short");

@@ -86,6 +86,11 @@ std::string EncodeKeyView(const KeyView& key);
 // this build does not read).
 StatusOr<KeyView> DecodeKeyView(std::string_view blob);
 
+// The CRC-32 trailer of a blob (0 when too short): a fingerprint of its
+// contents read without decoding. A saved compact index (recognizer.h)
+// tells by it whether a stored blob is the one it indexed.
+uint32_t KeyViewBlobCrc(std::string_view blob);
+
 }  // namespace iom::recog
 
 #endif  // IOM_SERVER_RECOG_KEY_VIEW_H_

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <shared_mutex>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "server/recog/cv_image.h"
 #include "server/recog/decision.h"
@@ -14,10 +15,12 @@
 #include "server/recog/evidence.h"
 #include "server/recog/features.h"
 #include "server/recog/index.h"
+#include "server/recog/index_file.h"
 #include "server/recog/key_view_policy.h"
 #include "server/recog/prepare.h"
 #include "server/recog/verify.h"
 #include "server/recog/view_cache.h"
+#include "server/recog/view_state.h"
 #include "server/recog/vote_index.h"
 
 namespace iom::recog {
@@ -159,12 +162,25 @@ class Recognizer::Impl {
     std::shared_lock lock(mu_);
     return !loading_ && !global_index_.graph_deferred();
   }
+  bool HoldsStoredView(int64_t instance_id, int64_t view_id, uint32_t crc) {
+    std::unique_lock lock(mu_);
+    auto it = views_.find(static_cast<uint64_t>(view_id));
+    if (!loading_ || it == views_.end() ||
+        it->second->instance_id != instance_id || it->second->blob_crc != crc) {
+      return false;
+    }
+    unseen_.erase(it->first);
+    return true;
+  }
   void SetViewLoader(KeyViewLoader loader, size_t cache_bytes) {
     std::unique_lock lock(mu_);
     loader_ = std::move(loader);
     cache_ = std::make_unique<ViewCache>(cache_bytes);
   }
   uint64_t view_load_failures() const { return load_failures_.load(); }
+  size_t ViewCacheBytes() const {
+    return cache_ == nullptr ? 0 : cache_->bytes();
+  }
 
  private:
   size_t MemoryBytesLocked() const;
@@ -176,6 +192,8 @@ class Recognizer::Impl {
   Candidate Score(const KeyView& query, const StoredView& view) const;
   void RemoveViewLocked(uint64_t handle);
   Status Resolve(std::vector<ViewPtr>* views) const;
+  Status LoadViewState(const std::string& path, uint64_t tag);
+  Status SaveViewState(const std::string& path, uint64_t tag) const;
   std::vector<ViewPtr> ViewsOfInstance(int64_t instance_id) const;
 
   const RecognizerConfig config_;
@@ -203,6 +221,9 @@ class Recognizer::Impl {
   // from cache_ or loader_. Set before the first AddView.
   KeyViewLoader loader_;
   std::unique_ptr<ViewCache> cache_;
+  // Compact views loaded from a save that no AddView or HoldsStoredView has
+  // named yet; FinishIndexLoad drops them (deleted since the save).
+  std::unordered_set<uint64_t> unseen_;
   mutable std::atomic<uint64_t> load_failures_{0};
 };
 
@@ -241,12 +262,16 @@ Status Recognizer::Impl::AddView(int64_t instance_id, int64_t view_id,
   auto view =
       std::make_shared<StoredView>(StoredView{instance_id, view_id, key});
   if (embedder_ == nullptr) view->key.embedding.clear();
-  std::unique_lock lock(mu_);
-  // Compact mode: the indexes take what they need from the full key, which
-  // then waits in the cache (a new view is often verified soon).
+  // Compact mode (loader_ is set before any AddView): the indexes take what
+  // they need from the full key, which then waits in the cache (a new view
+  // is often verified soon). The blob's CRC tells a saved compact index
+  // whether the store still holds this key (HoldsStoredView).
   const ViewPtr stored = loader_ ? std::make_shared<StoredView>(StoredView{
-                                       instance_id, view_id, KeyView{}})
+                                       instance_id, view_id, KeyView{},
+                                       KeyViewBlobCrc(EncodeKeyView(key))})
                                  : ViewPtr(view);
+  std::unique_lock lock(mu_);
+  if (loading_) unseen_.erase(static_cast<uint64_t>(view_id));
   if (auto it = handle_of_view_.find(view_id); it != handle_of_view_.end()) {
     if (views_.at(it->second)->instance_id != instance_id) {
       return Conflict("key view " + std::to_string(view_id) +
@@ -533,7 +558,6 @@ size_t Recognizer::Impl::MemoryBytesLocked() const {
   size_t bytes = view_bytes_ + global_index_.MemoryBytes();
   if (embedding_index_ != nullptr) bytes += embedding_index_->MemoryBytes();
   if (vote_index_ != nullptr) bytes += vote_index_->MemoryBytes();
-  if (cache_ != nullptr) bytes += cache_->bytes();
   return bytes;
 }
 
@@ -542,13 +566,16 @@ size_t Recognizer::Impl::MemoryBytesLocked() const {
 Status Recognizer::Impl::CheckBudgetLocked(const KeyView* key,
                                            const KeyView& full) const {
   if (config_.max_index_bytes == 0) return Status::Ok();
-  const size_t used = MemoryBytesLocked();
-  // What one more view adds: with its key, what the key takes (the
-  // stored part, its vectors in the indexes, its vote entries); without,
-  // the average view's share past the empty indexes' fixed part (the vote
-  // tables' bucket arrays).
+  // What the views take: the empty indexes' fixed part (the vote tables'
+  // bucket arrays, ~6 MB) is not the views', and the key cache is bounded
+  // by its own budget.
+  const size_t memory = MemoryBytesLocked();
+  const size_t used = memory - std::min(memory, empty_bytes_);
+  // What one more view adds: with its key, what the key takes (the stored
+  // part, its vectors in the indexes, its vote entries); without, the
+  // average view's.
   const size_t n = views_.size();
-  size_t per_view = n == 0 ? 0 : (used - std::min(used, empty_bytes_)) / n;
+  size_t per_view = n == 0 ? 0 : used / n;
   if (key != nullptr) {
     const size_t votes =
         vote_index_ == nullptr
@@ -591,6 +618,7 @@ Status Recognizer::Impl::LoadIndex(const std::string& path,
                  "saved embedding index is from another save");
     }
   }
+  if (s.ok() && loader_) s = LoadViewState(path + ".views", tag);
   if (!s.ok()) {
     // Back to empty indexes: AddView rebuilds them.
     global_index_.Clear();
@@ -601,10 +629,48 @@ Status Recognizer::Impl::LoadIndex(const std::string& path,
   return Status::Ok();
 }
 
+// Compact mode: the views and vote tables as saved, so that a start
+// decodes only the blobs that changed since (HoldsStoredView).
+Status Recognizer::Impl::LoadViewState(const std::string& path, uint64_t tag) {
+  IOM_ASSIGN_OR_RETURN(std::string bytes, index_file::ReadAll(path));
+  IOM_ASSIGN_OR_RETURN(ViewState state, DecodeViewState(bytes));
+  if (state.tag != tag || state.views.size() != global_index_.size()) {
+    return Status(StatusCode::kDataLoss,
+                  "saved index views are from another save");
+  }
+  if (vote_index_ != nullptr) {
+    IOM_RETURN_IF_ERROR(vote_index_->Decode(state.votes));
+  }
+  for (const SavedView& v : state.views) {
+    auto view = std::make_shared<StoredView>(StoredView{
+        v.instance_id, static_cast<int64_t>(v.view_id), KeyView{}, v.blob_crc});
+    view_bytes_ += ViewBytes(view->key);
+    views_.emplace(v.view_id, std::move(view));
+    handle_of_view_[static_cast<int64_t>(v.view_id)] = v.view_id;
+    views_of_instance_[v.instance_id].push_back(v.view_id);
+    unseen_.insert(v.view_id);
+  }
+  return Status::Ok();
+}
+
+Status Recognizer::Impl::SaveViewState(const std::string& path,
+                                       uint64_t tag) const {
+  ViewState state;
+  state.tag = tag;
+  state.views.reserve(views_.size());
+  for (const auto& [handle, view] : views_) {
+    state.views.push_back({handle, view->instance_id, view->blob_crc});
+  }
+  if (vote_index_ != nullptr) state.votes = vote_index_->Encode();
+  return index_file::WriteAtomic(path, EncodeViewState(state));
+}
+
 size_t Recognizer::Impl::FinishIndexLoad() {
   std::unique_lock lock(mu_);
   loading_ = false;
-  size_t dropped = 0;
+  size_t dropped = unseen_.size();
+  for (uint64_t handle : unseen_) RemoveViewLocked(handle);
+  unseen_.clear();
   for (uint64_t label : global_index_.Labels()) {
     if (views_.count(label) == 0) dropped += global_index_.Remove(label);
   }
@@ -642,6 +708,7 @@ Status Recognizer::Impl::SaveIndex(const std::string& path,
   if (embedding_index_ != nullptr) {
     IOM_RETURN_IF_ERROR(embedding_index_->Save(path + ".embedding", store_seq));
   }
+  if (loader_) IOM_RETURN_IF_ERROR(SaveViewState(path + ".views", store_seq));
   return Status::Ok();
 }
 
@@ -704,9 +771,14 @@ uint64_t Recognizer::views_refused() const { return impl_->views_refused(); }
 void Recognizer::SetViewLoader(KeyViewLoader loader, size_t cache_bytes) {
   impl_->SetViewLoader(std::move(loader), cache_bytes);
 }
+bool Recognizer::HoldsStoredView(int64_t instance_id, int64_t view_id,
+                                 uint32_t blob_crc) {
+  return impl_->HoldsStoredView(instance_id, view_id, blob_crc);
+}
 uint64_t Recognizer::view_load_failures() const {
   return impl_->view_load_failures();
 }
+size_t Recognizer::ViewCacheBytes() const { return impl_->ViewCacheBytes(); }
 Status Recognizer::CheckIndexBudget() const {
   return impl_->CheckIndexBudget();
 }

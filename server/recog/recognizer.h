@@ -281,6 +281,9 @@ class Recognizer {
   // graph insert, other views are inserted as usual, and FinishIndexLoad
   // forgets the loaded views no AddView named (deleted after the save), so
   // the store's changes since the save are all replayed and none is lost.
+  // With compact views (SetViewLoader) the save also holds the views and
+  // the vote tables ("<path>.views"), and LoadIndex restores them; then
+  // HoldsStoredView stands for AddView of every view unchanged since.
   // LoadIndex errors: kNotFound (no save), kDataLoss (torn or corrupt),
   // kFailedPrecondition (another format, a save newer than the store, or
   // views already added); the index is then empty and AddView rebuilds it.
@@ -298,7 +301,8 @@ class Recognizer {
   // Takes the shared lock for the save (AddView waits meanwhile).
   Status SaveIndex(const std::string& path, uint64_t store_seq) const;
   // Bytes held by the stored views and the indexes (an estimate from the
-  // container sizes; the budget max_index_bytes is judged against it).
+  // container sizes); the budget max_index_bytes is judged against it less
+  // the empty indexes' fixed part (the vote tables' bucket arrays).
   size_t IndexMemoryBytes() const;
   // kStorageFull when one more view would take the index past
   // max_index_bytes (counted in views_refused): callers refuse a request
@@ -316,6 +320,17 @@ class Recognizer {
   // view_load_failures); DecideKeyView returns the error.
   void SetViewLoader(KeyViewLoader loader, size_t cache_bytes);
   uint64_t view_load_failures() const;
+  // Compact mode, between LoadIndex and FinishIndexLoad: true when the
+  // loaded save holds view `view_id` of `instance_id` with the blob whose
+  // KeyViewBlobCrc is `blob_crc` (unchanged since the save). The view then
+  // counts as replayed, no AddView needed (nor a decode of the blob): the
+  // saved file holds the compact views and the vote tables, so a start
+  // decodes only the views that changed since the save. False otherwise
+  // (AddView it as usual).
+  bool HoldsStoredView(int64_t instance_id, int64_t view_id, uint32_t blob_crc);
+  // Bytes of full keys in the cache (not in IndexMemoryBytes: bounded by
+  // cache_bytes).
+  size_t ViewCacheBytes() const;
 
  private:
   class Impl;

@@ -45,6 +45,7 @@ struct StoredView {
   int64_t instance_id = 0;
   int64_t view_id = 0;
   KeyView key;
+  uint32_t blob_crc = 0;  // compact: KeyViewBlobCrc of the stored blob
 };
 using ViewPtr = std::shared_ptr<const StoredView>;
 

@@ -3,7 +3,8 @@
 // instance deleted, then SIGKILL, so no save at shutdown) are all there
 // after the next start; a torn file is detected and the index rebuilt; the
 // memory budget refuses encounters that would add key views with 507 and
-// counts them in /metrics.
+// counts them in /metrics; compact key views without a cache recall from
+// the store's keys.
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -97,7 +98,9 @@ TEST_F(DaemonIndexTest, TornIndexFileIsDetectedAndRebuilt) {
 }
 
 TEST_F(DaemonIndexTest, BudgetRefusesNewKeyViewsWith507AndCountsThem) {
-  StartDaemon({"--max-index-memory-mb=1"});
+  // Every key in memory (~40 KB a view), so that 1 MiB fills in a few
+  // encounters; compact views take the same path to the refusal.
+  StartDaemon({"--max-index-memory-mb=1", "--key-view-cache-mb=-1"});
   Reply refused;
   int added = 0;
   for (int scene = 100; scene < 400; ++scene) {
@@ -132,6 +135,27 @@ TEST_F(DaemonIndexTest, BudgetRefusesNewKeyViewsWith507AndCountsThem) {
   EXPECT_NE(metrics.raw.find("iom_recog_index_budget_bytes 1048576"),
             std::string::npos);
   EXPECT_NE(metrics.raw.find("iom_recog_index_bytes "), std::string::npos);
+}
+
+TEST_F(DaemonIndexTest, CompactViewsWithoutCacheRecallFromTheStore) {
+  // No key cached: every verification reads the instance's keys from the
+  // SQLite store, across a restart too.
+  StartDaemon({"--key-view-cache-mb=0"});
+  const int64_t a = Register(11), b = Register(47);
+  Reply ra = Recall(11);
+  EXPECT_TRUE(ra.body["hit"]) << ra.raw;
+  EXPECT_EQ(ra.body["instance_id"], a);
+  Restart();
+  ASSERT_TRUE(WaitReady());
+  Reply rb = Recall(47);
+  EXPECT_TRUE(rb.body["hit"]) << rb.raw;
+  EXPECT_EQ(rb.body["instance_id"], b);
+  Reply metrics = Send("GET", "/metrics");
+  EXPECT_NE(metrics.raw.find("iom_recog_key_view_load_failures 0"),
+            std::string::npos)
+      << metrics.raw.substr(0, 2000);
+  EXPECT_NE(metrics.raw.find("iom_recog_key_view_cache_bytes 0"),
+            std::string::npos);
 }
 
 }  // namespace

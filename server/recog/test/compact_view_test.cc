@@ -4,7 +4,9 @@
 // loader is a clear error, not a crash, and recall goes on from the views
 // it can load; a replaced view is never answered from its old key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
@@ -189,6 +191,82 @@ TEST_F(CompactViewTest, ReplacedViewAnswersFromItsNewKey) {
     ASSERT_FALSE(r.candidates.empty());
     EXPECT_GT(r.candidates.front().inliers, 15) << r.reason;
   }
+}
+
+// Fast start with compact views: the save holds the views and the vote
+// tables, so a restart replays only what changed (HoldsStoredView for the
+// rest) and answers as a recognizer rebuilt from the store.
+TEST_F(CompactViewTest, SavedCompactViewsReplayOnlyTheChanges) {
+  namespace fs = std::filesystem;
+  const fs::path dir =
+      fs::temp_directory_path() / ("iom-compact-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "recog-index").string();
+  auto saved = Make();
+  saved->SetViewLoader(store_.Loader(), 0);
+  AddAll(*saved);
+  ASSERT_TRUE(saved->SaveIndex(path, 12).ok());
+  ASSERT_TRUE(fs::exists(path + ".views"));
+  // After the save: view 9 (obj19) deleted, view 1 (obj1) replaced by
+  // obj14's key, a view 13 of obj2 added.
+  std::map<int64_t, std::pair<int64_t, KeyView>> now;
+  int64_t id = 1;
+  for (const char* name : kImages) now[id++] = {Object(name), Key(name)};
+  now.erase(9);
+  now[1] = {1, Key("obj14__0")};
+  now[13] = {2, Key("obj2__330")};
+  FakeStoreLoader store;
+  for (const auto& [view, entry] : now) {
+    store.Put(entry.first, view, entry.second);
+  }
+  auto loaded = Make();
+  loaded->SetViewLoader(store.Loader(), 0);
+  ASSERT_TRUE(loaded->LoadIndex(path, 15).ok());
+  size_t replayed = 0;
+  for (const auto& [view, entry] : now) {
+    // What the daemon's start does with each stored blob.
+    const std::string blob = EncodeKeyView(entry.second);
+    if (loaded->HoldsStoredView(entry.first, view, KeyViewBlobCrc(blob))) {
+      continue;
+    }
+    ++replayed;
+    ASSERT_TRUE(loaded->AddView(entry.first, view, entry.second).ok());
+  }
+  EXPECT_EQ(replayed, 2u);                   // the replaced and the added view
+  EXPECT_EQ(loaded->FinishIndexLoad(), 1u);  // view 9
+  EXPECT_EQ(loaded->view_count(), now.size());
+  EXPECT_TRUE(loaded->index_complete());
+  // As a recognizer rebuilt from the store with every key in memory.
+  auto rebuilt = Make();
+  for (const auto& [view, entry] : now) {
+    ASSERT_TRUE(rebuilt->AddView(entry.first, view, entry.second).ok());
+  }
+  for (const char* q : kQueries) {
+    const KeyView key = Key(q);
+    const Recognition a = rebuilt->Recognize(key), b = loaded->Recognize(key);
+    EXPECT_EQ(a.hit, b.hit) << q << ": " << a.reason << " / " << b.reason;
+    EXPECT_EQ(a.instance_id, b.instance_id) << q;
+    EXPECT_DOUBLE_EQ(a.confidence, b.confidence) << q;
+  }
+  const Recognition gone = loaded->Recognize(Key("obj19__350"));
+  for (const Candidate& c : gone.candidates) EXPECT_NE(c.instance_id, 19);
+  // Instance 1 now looks like instance 14 (a look-alike: a miss), and
+  // verifies with the new key.
+  const Recognition replaced = loaded->Recognize(Key("obj14__10"));
+  bool one_verified = false;
+  for (const Candidate& c : replaced.candidates) {
+    one_verified |= c.instance_id == 1 && c.inliers > 15;
+  }
+  EXPECT_TRUE(one_verified) << replaced.reason;
+  // A torn views file: refused, nothing half-loaded.
+  ASSERT_TRUE(loaded->SaveIndex(path, 15).ok());
+  fs::resize_file(path + ".views", fs::file_size(path + ".views") - 5);
+  auto torn = Make();
+  torn->SetViewLoader(store.Loader(), 0);
+  EXPECT_EQ(torn->LoadIndex(path, 15).code(), StatusCode::kDataLoss);
+  EXPECT_EQ(torn->view_count(), 0u);
+  EXPECT_FALSE(torn->HoldsStoredView(2, 13, 0));
+  fs::remove_all(dir);
 }
 
 }  // namespace

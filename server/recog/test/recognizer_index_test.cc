@@ -152,9 +152,11 @@ TEST_F(RecognizerIndexTest, BudgetRefusesNewViewsButAllowsReplacing) {
   auto unbounded = Make();
   Views first3(views_.begin(), std::next(views_.begin(), 3));
   AddAll(*unbounded, first3);
-  const size_t three = unbounded->IndexMemoryBytes();
-  // The empty indexes' fixed part (the vote tables' bucket arrays) aside.
-  const size_t one = (three - Make()->IndexMemoryBytes()) / 3;
+  // The empty indexes' fixed part (the vote tables' bucket arrays) is not
+  // counted against the budget.
+  const size_t empty = Make()->IndexMemoryBytes();
+  const size_t three = unbounded->IndexMemoryBytes() - empty;
+  const size_t one = three / 3;
   ASSERT_GT(one, 0u);
   // Room for three views and half of a fourth.
   auto r = Make(three + one / 2);
@@ -170,7 +172,7 @@ TEST_F(RecognizerIndexTest, BudgetRefusesNewViewsButAllowsReplacing) {
   // Room again once a view goes.
   r->RemoveView(3);
   EXPECT_TRUE(r->AddView(fourth.instance, 4, fourth.key).ok());
-  EXPECT_LE(r->IndexMemoryBytes(), three + one / 2);
+  EXPECT_LE(r->IndexMemoryBytes() - empty, three + one / 2);
 }
 
 }  // namespace
