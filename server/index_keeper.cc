@@ -84,8 +84,11 @@ void IndexKeeper::BeforeLoad() {
 void IndexKeeper::AfterLoad() {
   if (loaded_) {
     const size_t dropped = recognizer_->FinishIndexLoad();
-    spdlog::info("index: replayed views={} dropped_since_save={}",
-                 recognizer_->view_count(), dropped);
+    spdlog::info(
+        "index: replayed views={} unchanged_since_save={} "
+        "dropped_since_save={}",
+        recognizer_->view_count(), recognizer_->views_unchanged_since_save(),
+        dropped);
   }
   if (recognizer_->index_complete()) SetReason("");
   thread_ = std::thread([this] { Run(); });

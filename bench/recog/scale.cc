@@ -164,6 +164,17 @@ ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
     std::fprintf(stderr, "  scale %zu: rebuilt in %.1f s, saved in %.1f s\n", n,
                  row.rebuild_s, row.save_s);
   }
+  // The stored blobs' CRC trailers (untimed: iomd reads them from the
+  // store).
+  std::vector<uint32_t> crcs;
+  if (CompactViews()) {
+    crcs.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      StatusOr<KeyView> key =
+          StoredKey(v, static_cast<int64_t>(i) + 1, o.config.seed);
+      if (key.ok()) crcs[i] = KeyViewBlobCrc(EncodeKeyView(*key));
+    }
+  }
   malloc_trim(0);
   {
     // Start with the saved index (as iomd: load, add the stored views,
@@ -173,8 +184,21 @@ ScaleRow RunSize(const Views& v, size_t n, const ScaleOptions& o) {
     const std::clock_t c0 = std::clock();
     Status loaded = rec->LoadIndex(path, n);
     row.load_file_s = Seconds(t0, WallClock::now());
-    AddAll(*rec, v, n, o.config.seed, nullptr);
+    if (CompactViews() && loaded.ok()) {
+      // The save holds the compact views: iomd reads each stored blob's
+      // CRC trailer and decodes none (HoldsStoredView); the store scan
+      // itself is not in this figure.
+      for (size_t i = 0; i < n; ++i) {
+        const int64_t id = static_cast<int64_t>(i) + 1;
+        if (!rec->HoldsStoredView(id / 4 + 1, id, crcs[i])) {
+          row.note = "view " + std::to_string(id) + " not in the save";
+        }
+      }
+    } else {
+      AddAll(*rec, v, n, o.config.seed, nullptr);
+    }
     (void)rec->FinishIndexLoad();
+    row.rss_saved_mb = RssMb() - rss0;
     row.ready_saved_s = Seconds(t0, WallClock::now());
     row.ready_saved_cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
     if (!loaded.ok()) row.note = loaded.ToString();
@@ -218,7 +242,8 @@ std::vector<ScaleRow> RunScale(const Coil& coil, const ScaleOptions& o_in) {
     }
     rows.push_back(RunSize(v, n, o));
     if (rows.back().rss_mb > 0) {
-      per_view_mb = std::max(per_view_mb, rows.back().rss_mb / n);
+      // Measured beats the blob-size guess (compact views hold far less).
+      per_view_mb = rows.back().rss_mb / n;
     }
   }
   std::filesystem::remove_all(o.dir);
@@ -228,27 +253,30 @@ std::vector<ScaleRow> RunScale(const Coil& coil, const ScaleOptions& o_in) {
 void PrintScale(const std::vector<ScaleRow>& rows, nlohmann::json* json) {
   std::printf(
       "\n## Scale (one thread; wall s, process CPU s in brackets; "
-      "docs/recognition.md#scale)\n\n| views | RSS MB | index MB "
-      "(estimate) | ingest views/s (last 10%%) | start, no saved index | "
+      "docs/recognition.md#scale)\n\n| views | RSS MB | RSS MB after saved "
+      "start | index MB (estimate) | ingest views/s (last 10%%) | start, no "
+      "saved index | "
       "of which graph build | save s | start, saved index | of which file "
       "load | recall p50 ms | recall p99 ms | note "
-      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const ScaleRow& r : rows) {
     if (r.skipped) {
       std::printf("| %zu |%s not run: %s |\n", r.views,
-                  " - | - | - | - | - | - | - | - | - | - |", r.note.c_str());
+                  " - | - | - | - | - | - | - | - | - | - | - |",
+                  r.note.c_str());
     } else {
       std::printf(
-          "| %zu | %.0f | %.0f | %.0f | %.1f (%.1f) | %.1f | %.2f | %.1f "
-          "(%.1f) | %.2f | %.1f | %.1f | %s |\n",
-          r.views, r.rss_mb, r.index_mb, r.ingest_per_s, r.rebuild_s,
-          r.rebuild_cpu_s, r.graph_build_s, r.save_s, r.ready_saved_s,
-          r.ready_saved_cpu_s, r.load_file_s, r.recall_p50_ms, r.recall_p99_ms,
-          r.note.c_str());
+          "| %zu | %.0f | %.0f | %.0f | %.0f | %.1f (%.1f) | %.1f | %.2f | "
+          "%.1f (%.1f) | %.2f | %.1f | %.1f | %s |\n",
+          r.views, r.rss_mb, r.rss_saved_mb, r.index_mb, r.ingest_per_s,
+          r.rebuild_s, r.rebuild_cpu_s, r.graph_build_s, r.save_s,
+          r.ready_saved_s, r.ready_saved_cpu_s, r.load_file_s, r.recall_p50_ms,
+          r.recall_p99_ms, r.note.c_str());
     }
     (*json)["scale"].push_back({{"views", r.views},
                                 {"skipped", r.skipped},
                                 {"rss_mb", r.rss_mb},
+                                {"rss_saved_mb", r.rss_saved_mb},
                                 {"index_mb", r.index_mb},
                                 {"ingest_per_s", r.ingest_per_s},
                                 {"start_rebuild_s", r.rebuild_s},

@@ -28,6 +28,7 @@ struct ScaleOptions {
 struct ScaleRow {
   size_t views = 0;
   double rss_mb = 0;         // process RSS growth holding the views
+  double rss_saved_mb = 0;   // the same after the start from the save
   double index_mb = 0;       // Recognizer::IndexMemoryBytes
   double ingest_per_s = 0;   // AddView of the last 10% of the views
   double rebuild_s = 0;      // start without a saved index: adds + graph

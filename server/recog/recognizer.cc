@@ -170,7 +170,12 @@ class Recognizer::Impl {
       return false;
     }
     unseen_.erase(it->first);
+    ++unchanged_;
     return true;
+  }
+  size_t views_unchanged_since_save() const {
+    std::shared_lock lock(mu_);
+    return unchanged_;
   }
   void SetViewLoader(KeyViewLoader loader, size_t cache_bytes) {
     std::unique_lock lock(mu_);
@@ -224,6 +229,7 @@ class Recognizer::Impl {
   // Compact views loaded from a save that no AddView or HoldsStoredView has
   // named yet; FinishIndexLoad drops them (deleted since the save).
   std::unordered_set<uint64_t> unseen_;
+  size_t unchanged_ = 0;  // HoldsStoredView answers true
   mutable std::atomic<uint64_t> load_failures_{0};
 };
 
@@ -770,6 +776,9 @@ size_t Recognizer::IndexMemoryBytes() const {
 uint64_t Recognizer::views_refused() const { return impl_->views_refused(); }
 void Recognizer::SetViewLoader(KeyViewLoader loader, size_t cache_bytes) {
   impl_->SetViewLoader(std::move(loader), cache_bytes);
+}
+size_t Recognizer::views_unchanged_since_save() const {
+  return impl_->views_unchanged_since_save();
 }
 bool Recognizer::HoldsStoredView(int64_t instance_id, int64_t view_id,
                                  uint32_t blob_crc) {

@@ -328,6 +328,8 @@ class Recognizer {
   // decodes only the views that changed since the save. False otherwise
   // (AddView it as usual).
   bool HoldsStoredView(int64_t instance_id, int64_t view_id, uint32_t blob_crc);
+  // How many views HoldsStoredView took from the save.
+  size_t views_unchanged_since_save() const;
   // Bytes of full keys in the cache (not in IndexMemoryBytes: bounded by
   // cache_bytes).
   size_t ViewCacheBytes() const;

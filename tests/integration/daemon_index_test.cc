@@ -147,6 +147,9 @@ TEST_F(DaemonIndexTest, CompactViewsWithoutCacheRecallFromTheStore) {
   EXPECT_EQ(ra.body["instance_id"], a);
   Restart();
   ASSERT_TRUE(WaitReady());
+  // The save held both compact views: no blob decoded at the start.
+  EXPECT_NE(daemon_->Log().find("unchanged_since_save=2"), std::string::npos)
+      << daemon_->Log();
   Reply rb = Recall(47);
   EXPECT_TRUE(rb.body["hit"]) << rb.raw;
   EXPECT_EQ(rb.body["instance_id"], b);
