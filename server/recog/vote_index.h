@@ -14,8 +14,8 @@
 // stays small), plus ~40 bytes for the label maps. Nothing else is kept per
 // view: Remove marks the slot dead (Search ignores it) and the dead entries
 // are swept out of the buckets in one pass once they are an eighth of all
-// (O(entries), about a second at 10^6 views, amortised over that many
-// removals); only then are the slots reused.
+// (O(entries), estimated at about a second at 10^6 views, amortised over
+// that many removals); only then are the slots reused.
 //
 // Thread-safety: none; Recognizer guards it with its own lock.
 #ifndef IOM_SERVER_RECOG_VOTE_INDEX_H_
@@ -45,8 +45,8 @@ inline constexpr int kVoteTables = 4;
 // bucket but also lowers p above.
 inline constexpr int kVoteBits = 16;
 // 300 strongest descriptors of a view (of max_features = 500): the weakest
-// corners are the least repeatable; 300 keeps the tables at ~10 KB a view
-// (tables x 300 x 8 bytes) instead of ~16 KB.
+// corners are the least repeatable; 300 keeps the tables at ~4.8 KB a view
+// (tables x 300 x 4 bytes) instead of ~8 KB.
 inline constexpr int kVoteMaxPerView = 300;
 // See VoteIndexConfig::max_bucket_votes.
 inline constexpr size_t kVoteMaxBucketVotes = 256;
