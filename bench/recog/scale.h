@@ -21,11 +21,14 @@ struct ScaleOptions {
   int recall_samples = 100;
   std::string dir;  // where the index is saved; default: a temp dir
   RecognizerConfig config;
+  // With --compact-views (gallery.h): the full-key cache.
+  size_t view_cache_bytes = size_t{256} << 20;
 };
 
 struct ScaleRow {
   size_t views = 0;
   double rss_mb = 0;         // process RSS growth holding the views
+  double rss_saved_mb = 0;   // the same after the start from the save
   double index_mb = 0;       // Recognizer::IndexMemoryBytes
   double ingest_per_s = 0;   // AddView of the last 10% of the views
   double rebuild_s = 0;      // start without a saved index: adds + graph
