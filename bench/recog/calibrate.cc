@@ -145,6 +145,8 @@ std::vector<Held> HeldOutDecisions(const std::vector<QueryEvidence>& ev,
 struct Rule {
   int verified_inliers;
   double colour_min, colour_margin, threshold;
+  // The second-cue appearance rule (ScoreModel); 2 / 1: off.
+  double shape_colour_min = 2.0, shape_min = 1.0;
 };
 
 // Known accepted and right over all decisions, or -1 when in some variant
@@ -155,6 +157,8 @@ double Score(const std::vector<Held>& d, const Rule& r, double rate) {
   m.verified_inliers = r.verified_inliers;
   m.colour_min = r.colour_min;
   m.colour_margin = r.colour_margin;
+  m.shape_colour_min = r.shape_colour_min;
+  m.shape_min = r.shape_min;
   std::map<int, std::array<int, 4>> n;  // unknown, fa, known, wrong
   int right = 0, known = 0;
   for (const Held& h : d) {
@@ -226,8 +230,28 @@ int MostInliersUnrelated(const std::vector<QueryEvidence>& ev,
 constexpr double kThresholds[] = {0.5, 0.6,  0.7,  0.75, 0.8,  0.85,
                                   0.9, 0.95, 0.98, 0.99, 0.999};
 
+// With the rest of the rule fixed, the lower colour floor and the shape
+// floor of the second-cue rule with the most known accepted under the same
+// bound; left off when none gains.
+void ChooseShapeRule(const std::vector<Held>& d, double rate, double score,
+                     Rule* best) {
+  const Rule base = *best;
+  for (double g = 0.5; g < base.colour_min - 0.001; g += 0.05) {
+    for (double s = 0.5; s <= 0.951; s += 0.05) {
+      Rule r = base;
+      r.shape_colour_min = g;
+      r.shape_min = s;
+      const double x = Score(d, r, rate);
+      if (x > score) {
+        score = x;
+        *best = r;
+      }
+    }
+  }
+}
+
 Rule ChooseRule(const std::vector<Held>& d, double rate, double colour_floor,
-                int inlier_floor) {
+                int inlier_floor, bool shape_rule) {
   Rule best{0, 2.0, 1.0, 0.999};
   double best_score = Score(d, best, rate);
   for (int n : {10, 12, 15, 20, 30}) {
@@ -245,6 +269,7 @@ Rule ChooseRule(const std::vector<Held>& d, double rate, double colour_floor,
       }
     }
   }
+  if (shape_rule) ChooseShapeRule(d, rate, best_score, &best);
   return best;
 }
 
@@ -252,6 +277,8 @@ ScoreModel WithRule(ScoreModel m, const Rule& r) {
   m.verified_inliers = r.verified_inliers;
   m.colour_min = r.colour_min;
   m.colour_margin = r.colour_margin;
+  m.shape_colour_min = r.shape_colour_min;
+  m.shape_min = r.shape_min;
   return m;
 }
 
@@ -261,12 +288,12 @@ void PrintFalseAccept(const QueryEvidence& q, const QueryOutcome& o) {
     if (c.instance_id != o.accepted_id) continue;
     std::fprintf(stderr,
                  "  held-out false accept: variant %d base %d object %d "
-                 "offset %d as %lld (%s): g %.3f h %.3f inliers %d "
+                 "offset %d as %lld (%s): g %.3f h %.3f s %.3f inliers %d "
                  "confidence %.3f\n",
                  q.variant, q.base, q.object, q.offset,
                  static_cast<long long>(o.accepted_id),
                  o.known ? "wrong instance" : "unknown", c.global_similarity,
-                 c.hue_similarity, c.inliers, o.top_score);
+                 c.hue_similarity, c.shape_similarity, c.inliers, o.top_score);
   }
 }
 
@@ -296,7 +323,7 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
   const Rule rule =
       ChooseRule(HeldOutDecisions(ev, objs, opt.start), opt.max_false_rate,
                  MostSimilarUnrelated(ev, objs) + kColourSafety,
-                 MostInliersUnrelated(ev, objs));
+                 MostInliersUnrelated(ev, objs), opt.shape_rule);
   cal.model = WithRule(Fit(ev, objs, opt.start), rule);
   cal.threshold = rule.threshold;
   // Outer folds: pairs of objects as in the benchmark.
@@ -307,13 +334,14 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
     const Rule r =
         ChooseRule(HeldOutDecisions(ev, train, opt.start), opt.max_false_rate,
                    MostSimilarUnrelated(ev, train) + kColourSafety,
-                   MostInliersUnrelated(ev, train));
+                   MostInliersUnrelated(ev, train), opt.shape_rule);
     const ScoreModel m = WithRule(Fit(ev, train, opt.start), r);
     const double t = r.threshold;
     std::fprintf(stderr,
                  "  outer fold %zu: inliers %d, colour %.2f margin %.2f, "
-                 "threshold %.3f\n",
-                 p / 2, r.verified_inliers, r.colour_min, r.colour_margin, t);
+                 "threshold %.3f, shape rule colour %.2f shape %.2f\n",
+                 p / 2, r.verified_inliers, r.colour_min, r.colour_margin, t,
+                 r.shape_colour_min, r.shape_min);
     for (const QueryEvidence& q : ev) {
       if (!In(pair, q.object)) continue;
       std::vector<QueryOutcome>& out = cal.held_out[q.variant];

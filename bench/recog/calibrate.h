@@ -37,6 +37,8 @@ struct CalibrateOptions {
   // accepted as another instance, on the inner held-out objects.
   double max_false_rate = 0.005;
   ScoreModel start;  // area_floor and runner_up_floor are kept from here
+  // Whether the grid may choose the second-cue (shape) appearance rule.
+  bool shape_rule = true;
 };
 
 // The shipped model (fitted on all objects, threshold by inner

@@ -94,10 +94,12 @@ void PrintModel(const Calibration& c) {
       "    accept_pair = %.3f; accept_margin = %.3f;\n"
       "    accept_hue_margin = %.3f;\n"
       "    accept_rival = %.3f; verified_inliers = %d; colour_min = %.2f;\n"
-      "    colour_margin = %.2f; accept_threshold = %.3f;\n",
+      "    colour_margin = %.2f; accept_threshold = %.3f;\n"
+      "    shape_colour_min = %.2f; shape_min = %.2f;\n",
       m.bias, m.w_global, m.w_hue, m.w_inliers, m.w_area, m.accept_bias,
       m.accept_pair, m.accept_margin, m.accept_hue_margin, m.accept_rival,
-      m.verified_inliers, m.colour_min, m.colour_margin, c.threshold);
+      m.verified_inliers, m.colour_min, m.colour_margin, c.threshold,
+      m.shape_colour_min, m.shape_min);
 }
 
 // The evidence a previous --calibrate --out wrote ("evidence"), so the
@@ -123,6 +125,7 @@ std::vector<QueryEvidence> LoadEvidence(const std::string& path) {
       k.distinct_inliers = c[5];
       if (c.size() > 6) k.weak_inliers = c[6];
       if (c.size() > 7) k.coverage = c[7];
+      if (c.size() > 8) k.shape_similarity = c[8];
       e.candidates.push_back(k);
     }
     ev.push_back(std::move(e));
@@ -134,7 +137,8 @@ std::vector<QueryEvidence> LoadEvidence(const std::string& path) {
 // objects held out and prints the model, its threshold and what it does on
 // objects it never saw.
 void RunCalibration(const Coil& coil, const AccuracyOptions& o,
-                    const std::string& evidence_in, nlohmann::json* json) {
+                    const std::string& evidence_in, bool shape_rule,
+                    nlohmann::json* json) {
   const std::vector<QueryEvidence> ev = evidence_in.empty()
                                             ? CollectEvidence(coil, o)
                                             : LoadEvidence(evidence_in);
@@ -144,13 +148,14 @@ void RunCalibration(const Coil& coil, const AccuracyOptions& o,
   }
   CalibrateOptions co;
   co.start = o.config.score;
+  co.shape_rule = shape_rule;
   const Calibration c = Calibrate(ev, co);
   for (const QueryEvidence& q : ev) {
     nlohmann::json cands = nlohmann::json::array();
     for (const Candidate& k : q.candidates) {
       cands.push_back({k.instance_id, k.global_similarity, k.inliers,
                        k.inlier_area, k.hue_similarity, k.distinct_inliers,
-                       k.weak_inliers, k.coverage});
+                       k.weak_inliers, k.coverage, k.shape_similarity});
     }
     (*json)["evidence"].push_back({{"variant", q.variant},
                                    {"base", q.base},
@@ -242,7 +247,7 @@ int main(int argc, char** argv) {
   std::string out, local = "orb", onnx, evidence_in;
   std::string variants = "clean,light,clutter,inplace,views3,clutter+region";
   bool quick = false, calibrate = false, no_accuracy = false,
-       no_latency = false, legacy = false, sim = false;
+       no_latency = false, legacy = false, sim = false, no_shape_rule = false;
   SimOptions so;
   int threads = 1, max_features = 0, verified_inliers = -1, after_decisive = -1;
   app.add_option("--data", data, "COIL directory (objN__DEG.png)");
@@ -261,6 +266,8 @@ int main(int argc, char** argv) {
   app.add_flag("--legacy-model", legacy,
                "the decision shipped until 2026-12-16 (for before/after)");
   app.add_flag("--no-accuracy", no_accuracy, "skip the accuracy part");
+  app.add_flag("--no-shape-rule", no_shape_rule,
+               "--calibrate: never choose the second-cue (shape) rule");
   app.add_flag("--sim", sim,
                "also recognise the simulator's rendered instances");
   app.add_option("--sim-instances", so.instances, "registered per task");
@@ -348,7 +355,7 @@ int main(int argc, char** argv) {
       }
     }
     if (calibrate) {
-      RunCalibration(coil, ao, evidence_in, &json);
+      RunCalibration(coil, ao, evidence_in, !no_shape_rule, &json);
     } else {
       PrintAccuracy(RunAccuracy(coil, ao), ao, &json);
     }

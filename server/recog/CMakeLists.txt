@@ -18,6 +18,7 @@ add_library(iom_recog
   qr.cc
   recognizer.cc
   region.cc
+  shape_cue.cc
   verify.cc
 )
 target_link_libraries(iom_recog
@@ -50,6 +51,7 @@ iom_test(recog_test
     test/recognizer_test.cc
     test/recognizer_index_test.cc
     test/region_test.cc
+    test/shape_cue_test.cc
     test/test_images.cc
   LIBS iom_recog ${IOM_OPENCV_LIBS} opencv_objdetect Threads::Threads
   LABELS unit)

@@ -46,6 +46,7 @@ Rivals StrongestRivals(const std::vector<Candidate>& ranked) {
     r.global = std::max(r.global, c.global_similarity);
     r.hue = std::max(r.hue, c.hue_similarity);
     r.inliers = std::max(r.inliers, c.inliers);
+    r.shape = std::max(r.shape, c.shape_similarity);
   }
   return r;
 }
@@ -117,8 +118,15 @@ bool Accept(const ScoreModel& m, const std::vector<Candidate>& ranked,
     return true;
   }
   const double g2 = std::max(m.runner_up_floor, r.global);
-  return best.global_similarity >= m.colour_min &&
-         best.global_similarity - g2 >= m.colour_margin && r.inliers == 0;
+  if (best.global_similarity - g2 < m.colour_margin || r.inliers > 0) {
+    return false;
+  }
+  if (best.global_similarity >= m.colour_min) return true;
+  // Colour alone is ambiguous between look-alikes below colour_min; the
+  // edge orientations must single out the same instance.
+  return best.global_similarity >= m.shape_colour_min &&
+         best.shape_similarity >= m.shape_min &&
+         best.shape_similarity > r.shape;
 }
 
 Candidate FuseFrames(int64_t instance_id,
@@ -129,11 +137,13 @@ Candidate FuseFrames(int64_t instance_id,
   for (const Candidate& a : appearance_of_frame) {
     out.global_similarity += a.global_similarity;
     out.hue_similarity += a.hue_similarity;
+    out.shape_similarity += a.shape_similarity;
   }
   if (!appearance_of_frame.empty()) {
     const double n = static_cast<double>(appearance_of_frame.size());
     out.global_similarity /= n;
     out.hue_similarity /= n;
+    out.shape_similarity /= n;
   }
   for (const Candidate& c : per_frame) {
     out.weak_inliers = std::max(out.weak_inliers, c.weak_inliers);

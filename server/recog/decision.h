@@ -24,7 +24,7 @@ double HueSimilarity(const std::vector<float>& a, const std::vector<float>& b);
 // The strongest evidence of any instance but the best (ranked[0]), each
 // kind on its own: the gallery the best instance is judged against.
 struct Rivals {
-  double global = 0, hue = 0;
+  double global = 0, hue = 0, shape = 0;
   int inliers = 0;
 };
 Rivals StrongestRivals(const std::vector<Candidate>& ranked);
@@ -50,8 +50,9 @@ bool Accept(const ScoreModel& m, const std::vector<Candidate>& ranked,
 // the mean colour similarities over the frames, and the best verification of
 // any frame (geometry verified in one frame is evidence whatever the others
 // saw). `per_frame` holds one candidate per frame that verified it.
-// `appearance_of_frame[f]` holds the frame's global and hue similarity in
-// a Candidate's global_similarity and hue_similarity.
+// `appearance_of_frame[f]` holds the frame's global, hue and shape
+// similarity in a Candidate's global_similarity, hue_similarity and
+// shape_similarity.
 Candidate FuseFrames(int64_t instance_id,
                      const std::vector<Candidate>& appearance_of_frame,
                      const std::vector<Candidate>& per_frame);

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "server/recog/decision.h"
+#include "server/recog/shape_cue.h"
 
 namespace iom::recog {
 namespace {
@@ -74,6 +75,9 @@ std::map<int64_t, PerInstance> ColourOfEveryFrame(
             std::max(a.global_similarity, global(queries[f], *v.key));
         a.hue_similarity = std::max(
             a.hue_similarity, HueSimilarity(queries[f].global, v.key->global));
+        a.shape_similarity =
+            std::max(a.shape_similarity,
+                     ShapeSimilarity(queries[f].shape, v.key->shape));
       }
     }
   }

@@ -4,7 +4,9 @@
 //   "IOMK" u16 version, u8 local_kind, u8 reserved (0), u32 width, u32 height,
 //   u32 n + n f32 global, u32 n + n f32 embedding, u32 n + n bytes
 //   embedder_id, u32 n + n × (f32 x, y, size, angle) keypoints,
-//   n × DescriptorBytes(kind) descriptor bytes, u32 CRC-32 of all before.
+//   n × DescriptorBytes(kind) descriptor bytes, optionally u8 'S', u8 n,
+//   n bytes shape cue (absent in older blobs, which decode with no cue),
+//   u32 CRC-32 of all before.
 #include "server/recog/key_view.h"
 
 #include <zlib.h>
@@ -24,6 +26,7 @@ constexpr uint32_t kMaxEmbedding = 16384;
 constexpr uint32_t kMaxEmbedderId = 512;
 constexpr uint32_t kMaxKeypoints = 50000;
 constexpr uint32_t kMaxSide = 1 << 16;
+constexpr uint8_t kShapeTag = 'S';
 
 class Writer {
  public:
@@ -170,6 +173,12 @@ std::string EncodeKeyView(const KeyView& key) {
   w.Bytes(
       std::string_view(reinterpret_cast<const char*>(key.descriptors.data()),
                        key.descriptors.size()));
+  if (!key.shape.empty() && key.shape.size() <= 255) {
+    w.U8(kShapeTag);
+    w.U8(static_cast<uint8_t>(key.shape.size()));
+    w.Bytes(std::string_view(reinterpret_cast<const char*>(key.shape.data()),
+                             key.shape.size()));
+  }
   w.U32(Crc32(w.out()));
   return std::move(w.out());
 }
@@ -216,8 +225,15 @@ StatusOr<KeyView> DecodeKeyView(std::string_view blob) {
   }
   const size_t desc_bytes = size_t{n} * DescriptorBytes(key.local_kind);
   const std::string_view d = r.Bytes(desc_bytes);
-  if (!r.ok() || r.remaining() != 0) return Corrupt("bad descriptor block");
+  if (!r.ok()) return Corrupt("bad descriptor block");
   key.descriptors.assign(d.begin(), d.end());
+  if (r.remaining() > 0) {
+    if (r.U8() != kShapeTag) return Corrupt("bad trailing section");
+    const std::string_view shape = r.Bytes(r.U8());
+    if (!r.ok() || shape.empty()) return Corrupt("bad shape cue");
+    key.shape.assign(shape.begin(), shape.end());
+  }
+  if (r.remaining() != 0) return Corrupt("trailing bytes");
   return key;
 }
 

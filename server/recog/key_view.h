@@ -60,6 +60,9 @@ struct KeyView {
   LocalFeatureKind local_kind = LocalFeatureKind::kNone;
   std::vector<Keypoint> keypoints;
   std::vector<uint8_t> descriptors;
+  // Edge-orientation cue (shape_cue.h), kShapeCueBytes bytes; empty in
+  // blobs written before it existed (no second-cue evidence).
+  std::vector<uint8_t> shape;
 };
 
 // How keys are computed. Keys compare only with keys of the same

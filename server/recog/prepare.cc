@@ -10,6 +10,7 @@
 #include "server/recog/features.h"
 #include "server/recog/qr.h"
 #include "server/recog/region.h"
+#include "server/recog/shape_cue.h"
 
 namespace iom::recog {
 namespace {
@@ -54,6 +55,11 @@ Status ComputeKey(const RegionCrop& crop, const RecognizerConfig& config,
     }
   }
   IOM_RETURN_IF_ERROR(ComputeBuiltinKey(work, config.key, key, mask));
+  try {
+    key->shape = ShapeCue(work, mask);
+  } catch (const cv::Exception& e) {
+    return Internal(std::string("shape cue: ") + e.what());
+  }
   if (embedder != nullptr) {
     IOM_ASSIGN_OR_RETURN(key->embedding, embedder->Embed(work));
     key->embedder_id = embedder->id();

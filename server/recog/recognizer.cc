@@ -55,7 +55,7 @@ size_t ViewBytes(const KeyView& k) {
   constexpr size_t kOverhead = sizeof(StoredView) + 3 * 48;
   return (k.global.capacity() + k.embedding.capacity()) * sizeof(float) +
          k.keypoints.capacity() * sizeof(Keypoint) + k.descriptors.capacity() +
-         k.embedder_id.capacity() + kOverhead;
+         k.shape.capacity() + k.embedder_id.capacity() + kOverhead;
 }
 
 std::string Fixed(double v) {

@@ -94,6 +94,12 @@ struct ScoreModel {
   int verified_inliers = 15;
   double colour_min = 0.85;
   double colour_margin = 0.05;
+  // The appearance rule with a second cue: a lower colour floor
+  // shape_colour_min (same margin, nothing verified) when the edge
+  // orientations agree too: shape similarity >= shape_min and above every
+  // other instance's (colour look-alikes differ in shape). > 1 disables.
+  double shape_colour_min = 2.0;
+  double shape_min = 1.0;
 };
 
 // The frame vocabulary of proto/frame.h: whether Prepare looks for a QR
@@ -207,6 +213,8 @@ struct Candidate {
   // Share of the stored view's object the best verification's inliers
   // span (LocalMatch::coverage).
   double coverage = 0;
+  // Edge-orientation similarity (shape_cue.h), 0 when a view has no cue.
+  double shape_similarity = 0;
 };
 
 struct Recognition {
