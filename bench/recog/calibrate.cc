@@ -146,7 +146,7 @@ struct Rule {
   int verified_inliers;
   double colour_min, colour_margin, threshold;
   // The second-cue appearance rule (ScoreModel); 2 / 1: off.
-  double shape_colour_min = 2.0, shape_min = 1.0;
+  double shape_colour_min = 2.0, shape_min = 1.0, shape_margin = 0.0;
 };
 
 // Known accepted and right over all decisions, or -1 when in some variant
@@ -159,6 +159,7 @@ double Score(const std::vector<Held>& d, const Rule& r, double rate) {
   m.colour_margin = r.colour_margin;
   m.shape_colour_min = r.shape_colour_min;
   m.shape_min = r.shape_min;
+  m.shape_margin = r.shape_margin;
   std::map<int, std::array<int, 4>> n;  // unknown, fa, known, wrong
   int right = 0, known = 0;
   for (const Held& h : d) {
@@ -236,15 +237,20 @@ constexpr double kThresholds[] = {0.5, 0.6,  0.7,  0.75, 0.8,  0.85,
 void ChooseShapeRule(const std::vector<Held>& d, double rate, double score,
                      Rule* best) {
   const Rule base = *best;
+  // Shape similarities are compressed near 1 (on COIL a turned view of
+  // the same object 0.95-0.99, unrelated objects 0.88-0.98): a fine grid.
   for (double g = 0.5; g < base.colour_min - 0.001; g += 0.05) {
-    for (double s = 0.5; s <= 0.951; s += 0.05) {
-      Rule r = base;
-      r.shape_colour_min = g;
-      r.shape_min = s;
-      const double x = Score(d, r, rate);
-      if (x > score) {
-        score = x;
-        *best = r;
+    for (double s = 0.90; s <= 0.9951; s += 0.01) {
+      for (double mg : {0.0, 0.01, 0.02, 0.04}) {
+        Rule r = base;
+        r.shape_colour_min = g;
+        r.shape_min = s;
+        r.shape_margin = mg;
+        const double x = Score(d, r, rate);
+        if (x > score) {
+          score = x;
+          *best = r;
+        }
       }
     }
   }
@@ -279,6 +285,7 @@ ScoreModel WithRule(ScoreModel m, const Rule& r) {
   m.colour_margin = r.colour_margin;
   m.shape_colour_min = r.shape_colour_min;
   m.shape_min = r.shape_min;
+  m.shape_margin = r.shape_margin;
   return m;
 }
 
@@ -339,9 +346,10 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
     const double t = r.threshold;
     std::fprintf(stderr,
                  "  outer fold %zu: inliers %d, colour %.2f margin %.2f, "
-                 "threshold %.3f, shape rule colour %.2f shape %.2f\n",
+                 "threshold %.3f, shape rule colour %.2f shape %.2f "
+                 "margin %.2f\n",
                  p / 2, r.verified_inliers, r.colour_min, r.colour_margin, t,
-                 r.shape_colour_min, r.shape_min);
+                 r.shape_colour_min, r.shape_min, r.shape_margin);
     for (const QueryEvidence& q : ev) {
       if (!In(pair, q.object)) continue;
       std::vector<QueryOutcome>& out = cal.held_out[q.variant];

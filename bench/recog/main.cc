@@ -95,11 +95,11 @@ void PrintModel(const Calibration& c) {
       "    accept_hue_margin = %.3f;\n"
       "    accept_rival = %.3f; verified_inliers = %d; colour_min = %.2f;\n"
       "    colour_margin = %.2f; accept_threshold = %.3f;\n"
-      "    shape_colour_min = %.2f; shape_min = %.2f;\n",
+      "    shape_colour_min = %.2f; shape_min = %.2f; shape_margin = %.2f;\n",
       m.bias, m.w_global, m.w_hue, m.w_inliers, m.w_area, m.accept_bias,
       m.accept_pair, m.accept_margin, m.accept_hue_margin, m.accept_rival,
       m.verified_inliers, m.colour_min, m.colour_margin, c.threshold,
-      m.shape_colour_min, m.shape_min);
+      m.shape_colour_min, m.shape_min, m.shape_margin);
 }
 
 // The evidence a previous --calibrate --out wrote ("evidence"), so the

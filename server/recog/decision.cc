@@ -126,7 +126,7 @@ bool Accept(const ScoreModel& m, const std::vector<Candidate>& ranked,
   // edge orientations must single out the same instance.
   return best.global_similarity >= m.shape_colour_min &&
          best.shape_similarity >= m.shape_min &&
-         best.shape_similarity > r.shape;
+         best.shape_similarity - r.shape > m.shape_margin;
 }
 
 Candidate FuseFrames(int64_t instance_id,

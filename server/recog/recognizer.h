@@ -96,10 +96,13 @@ struct ScoreModel {
   double colour_margin = 0.05;
   // The appearance rule with a second cue: a lower colour floor
   // shape_colour_min (same margin, nothing verified) when the edge
-  // orientations agree too: shape similarity >= shape_min and above every
-  // other instance's (colour look-alikes differ in shape). > 1 disables.
+  // orientations agree too: shape similarity >= shape_min and more than
+  // shape_margin above every other instance's (colour look-alikes differ
+  // in shape). > 1 disables; off by default: held out it accepted unknown
+  // objects (docs/recognition.md, "a second appearance cue").
   double shape_colour_min = 2.0;
   double shape_min = 1.0;
+  double shape_margin = 0.0;
 };
 
 // The frame vocabulary of proto/frame.h: whether Prepare looks for a QR
