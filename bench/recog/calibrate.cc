@@ -224,6 +224,22 @@ int MostInliersUnrelated(const std::vector<QueryEvidence>& ev,
   return n;
 }
 
+// Colour and shape similarity of every pair of different objects of
+// `objs` (a query of one against the other's views).
+std::vector<std::pair<double, double>> UnrelatedPairs(
+    const std::vector<QueryEvidence>& ev, const std::vector<int>& objs) {
+  std::vector<std::pair<double, double>> out;
+  for (const QueryEvidence& q : ev) {
+    if (!In(objs, q.object)) continue;
+    for (const Candidate& c : q.candidates) {
+      if (c.instance_id != q.object && In(objs, c.instance_id)) {
+        out.emplace_back(c.global_similarity, c.shape_similarity);
+      }
+    }
+  }
+  return out;
+}
+
 // Confidence thresholds the grid tries. The confidence is a logistic fit,
 // not a promise: on COIL its unknown queries topped out near 0.8 while
 // most turned known objects scored 0.8-0.95, so a grid that started at 0.9
@@ -234,13 +250,44 @@ constexpr double kThresholds[] = {0.5, 0.6,  0.7,  0.75, 0.8,  0.85,
 // With the rest of the rule fixed, the lower colour floor and the shape
 // floor of the second-cue rule with the most known accepted under the same
 // bound; left off when none gains.
+// The colour safety on both cues at once: the lower colour floor of the
+// second-cue rule stays kColourSafety above the most colour-similar pair of
+// different training objects whose shapes are at least as alike as the
+// shape floor (on COIL objects 5 and 7: shape up to 0.96 at colour 0.61).
+double JointColourFloor(const std::vector<std::pair<double, double>>& pairs,
+                        double shape_min) {
+  double g = 0;
+  for (const auto& [colour, shape] : pairs) {
+    if (shape >= shape_min) g = std::max(g, colour);
+  }
+  return g + kColourSafety;
+}
+
+// And the other way round: the shape floor stays kShapeSafety above the
+// most shape-similar pair of different training objects whose colours come
+// within kColourSafety of the lower colour floor.
+constexpr double kShapeSafety = 0.02;
+
+double JointShapeFloor(const std::vector<std::pair<double, double>>& pairs,
+                       double colour_min) {
+  double s = 0;
+  for (const auto& [colour, shape] : pairs) {
+    if (colour >= colour_min - kColourSafety) s = std::max(s, shape);
+  }
+  return s + kShapeSafety;
+}
+
 void ChooseShapeRule(const std::vector<Held>& d, double rate, double score,
+                     const std::vector<std::pair<double, double>>& unrelated,
                      Rule* best) {
   const Rule base = *best;
-  // Shape similarities are compressed near 1 (on COIL a turned view of
-  // the same object 0.95-0.99, unrelated objects 0.88-0.98): a fine grid.
-  for (double g = 0.5; g < base.colour_min - 0.001; g += 0.05) {
-    for (double s = 0.90; s <= 0.9951; s += 0.01) {
+  // Shape similarities sit near 1 (on COIL a turned view of the same
+  // object 0.88-0.99 on average): a fine grid there.
+  for (double s = 0.80; s <= 0.9951; s += 0.01) {
+    const double floor = JointColourFloor(unrelated, s);
+    for (double g = std::max(0.5, std::ceil(floor * 20) / 20);
+         g < base.colour_min - 0.001; g += 0.05) {
+      if (s < JointShapeFloor(unrelated, g)) continue;
       for (double mg : {0.0, 0.01, 0.02, 0.04}) {
         Rule r = base;
         r.shape_colour_min = g;
@@ -257,7 +304,8 @@ void ChooseShapeRule(const std::vector<Held>& d, double rate, double score,
 }
 
 Rule ChooseRule(const std::vector<Held>& d, double rate, double colour_floor,
-                int inlier_floor, bool shape_rule) {
+                int inlier_floor,
+                const std::vector<std::pair<double, double>>* unrelated) {
   Rule best{0, 2.0, 1.0, 0.999};
   double best_score = Score(d, best, rate);
   for (int n : {10, 12, 15, 20, 30}) {
@@ -275,7 +323,9 @@ Rule ChooseRule(const std::vector<Held>& d, double rate, double colour_floor,
       }
     }
   }
-  if (shape_rule) ChooseShapeRule(d, rate, best_score, &best);
+  if (unrelated != nullptr) {
+    ChooseShapeRule(d, rate, best_score, *unrelated, &best);
+  }
   return best;
 }
 
@@ -327,10 +377,12 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
   }
   std::sort(objs.begin(), objs.end());
   Calibration cal;
-  const Rule rule =
-      ChooseRule(HeldOutDecisions(ev, objs, opt.start), opt.max_false_rate,
-                 MostSimilarUnrelated(ev, objs) + kColourSafety,
-                 MostInliersUnrelated(ev, objs), opt.shape_rule);
+  const std::vector<std::pair<double, double>> all_pairs =
+      UnrelatedPairs(ev, objs);
+  const Rule rule = ChooseRule(
+      HeldOutDecisions(ev, objs, opt.start), opt.max_false_rate,
+      MostSimilarUnrelated(ev, objs) + kColourSafety,
+      MostInliersUnrelated(ev, objs), opt.shape_rule ? &all_pairs : nullptr);
   cal.model = WithRule(Fit(ev, objs, opt.start), rule);
   cal.threshold = rule.threshold;
   // Outer folds: pairs of objects as in the benchmark.
@@ -338,10 +390,13 @@ Calibration Calibrate(const std::vector<QueryEvidence>& ev,
     const std::vector<int> pair(objs.begin() + p,
                                 objs.begin() + std::min(objs.size(), p + 2));
     const std::vector<int> train = Without(objs, pair);
+    const std::vector<std::pair<double, double>> train_pairs =
+        UnrelatedPairs(ev, train);
     const Rule r =
         ChooseRule(HeldOutDecisions(ev, train, opt.start), opt.max_false_rate,
                    MostSimilarUnrelated(ev, train) + kColourSafety,
-                   MostInliersUnrelated(ev, train), opt.shape_rule);
+                   MostInliersUnrelated(ev, train),
+                   opt.shape_rule ? &train_pairs : nullptr);
     const ScoreModel m = WithRule(Fit(ev, train, opt.start), r);
     const double t = r.threshold;
     std::fprintf(stderr,

@@ -37,8 +37,9 @@ struct CalibrateOptions {
   // accepted as another instance, on the inner held-out objects.
   double max_false_rate = 0.005;
   ScoreModel start;  // area_floor and runner_up_floor are kept from here
-  // Whether the grid may choose the second-cue (shape) appearance rule.
-  bool shape_rule = true;
+  // Whether the grid may choose the second-cue (shape) appearance rule
+  // (evidence computed with RecognizerConfig::shape_cue).
+  bool shape_rule = false;
 };
 
 // The shipped model (fitted on all objects, threshold by inner

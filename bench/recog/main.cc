@@ -247,7 +247,7 @@ int main(int argc, char** argv) {
   std::string out, local = "orb", onnx, evidence_in;
   std::string variants = "clean,light,clutter,inplace,views3,clutter+region";
   bool quick = false, calibrate = false, no_accuracy = false,
-       no_latency = false, legacy = false, sim = false, no_shape_rule = false;
+       no_latency = false, legacy = false, sim = false, shape_cue = false;
   SimOptions so;
   int threads = 1, max_features = 0, verified_inliers = -1, after_decisive = -1;
   app.add_option("--data", data, "COIL directory (objN__DEG.png)");
@@ -266,8 +266,9 @@ int main(int argc, char** argv) {
   app.add_flag("--legacy-model", legacy,
                "the decision shipped until 2026-12-16 (for before/after)");
   app.add_flag("--no-accuracy", no_accuracy, "skip the accuracy part");
-  app.add_flag("--no-shape-rule", no_shape_rule,
-               "--calibrate: never choose the second-cue (shape) rule");
+  app.add_flag("--shape-cue", shape_cue,
+               "compute the edge-orientation cue; --calibrate may then choose "
+               "the second-cue rule (with --evidence: evidence that has it)");
   app.add_flag("--sim", sim,
                "also recognise the simulator's rendered instances");
   app.add_option("--sim-instances", so.instances, "registered per task");
@@ -316,6 +317,7 @@ int main(int argc, char** argv) {
                               .colour_min = 2.0};
     config.accept_threshold = 0.9;
   }
+  config.shape_cue = shape_cue;
   if (verified_inliers >= 0) config.score.verified_inliers = verified_inliers;
   if (after_decisive >= 0) config.verify_after_decisive = after_decisive;
   if (auto r = Recognizer::Create(config); !r.ok()) {
@@ -355,7 +357,7 @@ int main(int argc, char** argv) {
       }
     }
     if (calibrate) {
-      RunCalibration(coil, ao, evidence_in, !no_shape_rule, &json);
+      RunCalibration(coil, ao, evidence_in, shape_cue, &json);
     } else {
       PrintAccuracy(RunAccuracy(coil, ao), ao, &json);
     }

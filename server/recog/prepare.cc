@@ -55,10 +55,12 @@ Status ComputeKey(const RegionCrop& crop, const RecognizerConfig& config,
     }
   }
   IOM_RETURN_IF_ERROR(ComputeBuiltinKey(work, config.key, key, mask));
-  try {
-    key->shape = ShapeCue(work, mask);
-  } catch (const cv::Exception& e) {
-    return Internal(std::string("shape cue: ") + e.what());
+  if (config.shape_cue) {
+    try {
+      key->shape = ShapeCue(work, mask);
+    } catch (const cv::Exception& e) {
+      return Internal(std::string("shape cue: ") + e.what());
+    }
   }
   if (embedder != nullptr) {
     IOM_ASSIGN_OR_RETURN(key->embedding, embedder->Embed(work));

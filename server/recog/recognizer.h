@@ -118,6 +118,10 @@ struct RecognizerConfig {
   KeyConfig key;
   ImageLimits limits;
   ScoreModel score;
+  // Whether Prepare computes the edge-orientation cue (KeyView::shape,
+  // shape_cue.h) the second-cue rule of ScoreModel needs. Off: measured,
+  // not shipped (docs/recognition.md, "a second appearance cue").
+  bool shape_cue = false;
   // Hit when the confidence of the best instance reaches this: the single
   // source of the default (the daemon's --accept-threshold and the memory
   // layer take it from here). Chosen with objects held out so that at most

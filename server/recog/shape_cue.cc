@@ -59,11 +59,11 @@ std::vector<uint8_t> ShapeCue(const cv::Mat& bgr, const cv::Mat& mask) {
       hist[ring * kShapeOrientations + b1] += w * (f - fl);
     }
   }
+  // Unit length, no Hellinger mapping: the square root flattened every
+  // object's histogram towards the same broad spread (turned views of one
+  // object and unrelated objects both scored 0.94-0.99 on COIL).
   double norm = 0;
-  for (double& h : hist) {
-    h = std::sqrt(h);
-    norm += h * h;
-  }
+  for (double h : hist) norm += h * h;
   if (norm <= 0) return {};
   std::vector<uint8_t> cue(kShapeCueBytes);
   for (int i = 0; i < kShapeCueBytes; ++i) {

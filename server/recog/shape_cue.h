@@ -12,9 +12,11 @@
 // directions its edges run in. In-plane rotation of the camera does change
 // it (robot cameras are mostly upright).
 //
-// Stored quantised (one byte per bin, Hellinger-mapped and scaled so the
-// dot product of two cues over 255^2 is their Bhattacharyya coefficient):
-// kShapeCueBytes bytes per view.
+// Stored quantised (one byte per bin of the unit-length histogram, scaled
+// by 255): kShapeCueBytes bytes per view; the similarity is the cosine.
+//
+// Measured, not shipped (docs/recognition.md, "a second appearance cue"):
+// Prepare computes it only with RecognizerConfig::shape_cue.
 //
 // Thread-safety: free functions, no shared state.
 #ifndef IOM_SERVER_RECOG_SHAPE_CUE_H_

@@ -30,6 +30,14 @@ std::vector<uint8_t> Cue(const std::string& name) {
   return ShapeCue(Photo(name));
 }
 
+// A recognizer whose Prepare computes the cue (off by default).
+std::unique_ptr<Recognizer> WithCue(ScoreModel score = {}) {
+  RecognizerConfig c;
+  c.shape_cue = true;
+  c.score = score;
+  return std::move(Recognizer::Create(c)).value();
+}
+
 TEST(ShapeCueTest, ComputedOnPhotographsEmptyOnAFlatFrame) {
   const std::vector<uint8_t> cue = Cue("obj4__0");
   ASSERT_EQ(cue.size(), static_cast<size_t>(kShapeCueBytes));
@@ -89,8 +97,7 @@ TEST(ShapeCueTest, OldBlobsDecodeWithoutTheCueNewOnesKeepIt) {
   // A key without a cue encodes in exactly the old layout.
   EXPECT_EQ(EncodeKeyView(*old), OldLayoutBlob());
 
-  auto rec = std::move(Recognizer::Create({})).value();
-  auto p = rec->Prepare(testing::CoilBytes("obj5__0"));
+  auto p = WithCue()->Prepare(testing::CoilBytes("obj5__0"));
   ASSERT_TRUE(p.ok()) << p.status().ToString();
   ASSERT_EQ(p->key.shape.size(), static_cast<size_t>(kShapeCueBytes));
   auto back = DecodeKeyView(EncodeKeyView(p->key));
@@ -99,8 +106,15 @@ TEST(ShapeCueTest, OldBlobsDecodeWithoutTheCueNewOnesKeepIt) {
   EXPECT_EQ(back->descriptors, p->key.descriptors);
 }
 
-TEST(ShapeCueTest, AStoredViewWithoutTheCueGivesNoShapeEvidence) {
+TEST(ShapeCueTest, NotComputedByDefault) {
   auto rec = std::move(Recognizer::Create({})).value();
+  auto p = rec->Prepare(testing::CoilBytes("obj5__0"));
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  EXPECT_TRUE(p->key.shape.empty());
+}
+
+TEST(ShapeCueTest, AStoredViewWithoutTheCueGivesNoShapeEvidence) {
+  auto rec = WithCue();
   auto stored = rec->Prepare(testing::CoilBytes("obj5__0"));
   auto query = rec->Prepare(testing::CoilBytes("obj5__10"));
   ASSERT_TRUE(stored.ok() && query.ok());
@@ -111,6 +125,47 @@ TEST(ShapeCueTest, AStoredViewWithoutTheCueGivesNoShapeEvidence) {
   ASSERT_FALSE(r.candidates.empty());
   EXPECT_EQ(r.candidates[0].shape_similarity, 0.0);
   EXPECT_TRUE(r.hit) << r.reason;  // still recalled on what it has
+}
+
+// At the values the calibration fitted on all 8 development objects
+// (docs/recognition.md), with the cue computed: the weakly textured object
+// turned 30° is recalled on appearance, and the tomato (4, not registered)
+// is not taken for the fire truck (19) of the same red.
+ScoreModel FittedSecondCue() {
+  ScoreModel m;
+  m.shape_colour_min = 0.75;
+  m.shape_min = 0.89;
+  return m;
+}
+
+TEST(ShapeCueTest, TurnedObjectRecalledLookAlikeNotConfused) {
+  auto rec = WithCue(FittedSecondCue());
+  auto key = [&rec](const std::string& name) {
+    auto p = rec->Prepare(testing::CoilBytes(name));
+    EXPECT_TRUE(p.ok()) << p.status().ToString();
+    return p.ok() ? p->key : KeyView{};
+  };
+  int64_t view = 1;
+  for (int obj : {1, 2, 5, 7, 14, 19}) {
+    ASSERT_TRUE(
+        rec->AddView(obj, view++, key("obj" + std::to_string(obj) + "__0"))
+            .ok());
+  }
+  for (const char* name : {"obj2__30", "obj2__330"}) {
+    const Recognition r = rec->Recognize(key(name));
+    EXPECT_TRUE(r.hit) << name << ": " << r.reason;
+    EXPECT_EQ(r.instance_id.value_or(-1), 2) << r.reason;
+  }
+  for (const char* name : {"obj4__0", "obj4__10"}) {
+    const Recognition r = rec->Recognize(key(name));
+    EXPECT_FALSE(r.hit) << name << ": " << r.reason;
+    ASSERT_FALSE(r.candidates.empty());
+    EXPECT_EQ(r.candidates[0].instance_id, 19);  // the look-alike ranks first
+  }
+  // The truck turned is still the truck.
+  const Recognition t = rec->Recognize(key("obj19__350"));
+  EXPECT_TRUE(t.hit) << t.reason;
+  EXPECT_EQ(t.instance_id.value_or(-1), 19) << t.reason;
 }
 
 Candidate Evidence(int64_t id, double g, double shape) {
