@@ -247,9 +247,6 @@ std::vector<std::pair<double, double>> UnrelatedPairs(
 constexpr double kThresholds[] = {0.5, 0.6,  0.7,  0.75, 0.8,  0.85,
                                   0.9, 0.95, 0.98, 0.99, 0.999};
 
-// With the rest of the rule fixed, the lower colour floor and the shape
-// floor of the second-cue rule with the most known accepted under the same
-// bound; left off when none gains.
 // The colour safety on both cues at once: the lower colour floor of the
 // second-cue rule stays kColourSafety above the most colour-similar pair of
 // different training objects whose shapes are at least as alike as the
@@ -277,6 +274,9 @@ double JointShapeFloor(const std::vector<std::pair<double, double>>& pairs,
   return s + kShapeSafety;
 }
 
+// With the rest of the rule fixed, the lower colour floor and the shape
+// floor of the second-cue rule with the most known accepted under the same
+// bound; left off when none gains.
 void ChooseShapeRule(const std::vector<Held>& d, double rate, double score,
                      const std::vector<std::pair<double, double>>& unrelated,
                      Rule* best) {
