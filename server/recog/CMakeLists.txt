@@ -20,6 +20,7 @@ add_library(iom_recog
   qr.cc
   recognizer.cc
   region.cc
+  shape_cue.cc
   verify.cc
 )
 target_link_libraries(iom_recog
@@ -53,6 +54,7 @@ iom_test(recog_test
     test/recognizer_test.cc
     test/recognizer_index_test.cc
     test/region_test.cc
+    test/shape_cue_test.cc
     test/test_images.cc
   LIBS iom_recog ${IOM_OPENCV_LIBS} opencv_objdetect Threads::Threads
   LABELS unit)

@@ -95,6 +95,15 @@ struct ScoreModel {
   int verified_inliers = 15;
   double colour_min = 0.85;
   double colour_margin = 0.05;
+  // The appearance rule with a second cue: a lower colour floor
+  // shape_colour_min (same margin, nothing verified) when the edge
+  // orientations agree too: shape similarity >= shape_min and more than
+  // shape_margin above every other instance's (colour look-alikes differ
+  // in shape). > 1 disables; off by default: held out it accepted unknown
+  // objects (docs/recognition.md, "a second appearance cue").
+  double shape_colour_min = 2.0;
+  double shape_min = 1.0;
+  double shape_margin = 0.0;
 };
 
 // The frame vocabulary of proto/frame.h: whether Prepare looks for a QR
@@ -110,6 +119,10 @@ struct RecognizerConfig {
   KeyConfig key;
   ImageLimits limits;
   ScoreModel score;
+  // Whether Prepare computes the edge-orientation cue (KeyView::shape,
+  // shape_cue.h) the second-cue rule of ScoreModel needs. Off: measured,
+  // not shipped (docs/recognition.md, "a second appearance cue").
+  bool shape_cue = false;
   // Hit when the confidence of the best instance reaches this: the single
   // source of the default (the daemon's --accept-threshold and the memory
   // layer take it from here). Chosen with objects held out so that at most
@@ -208,6 +221,8 @@ struct Candidate {
   // Share of the stored view's object the best verification's inliers
   // span (LocalMatch::coverage).
   double coverage = 0;
+  // Edge-orientation similarity (shape_cue.h), 0 when a view has no cue.
+  double shape_similarity = 0;
 };
 
 struct Recognition {

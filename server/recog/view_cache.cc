@@ -6,7 +6,7 @@ size_t ViewBytes(const KeyView& k) {
   constexpr size_t kOverhead = sizeof(StoredView) + 3 * 48;
   return (k.global.capacity() + k.embedding.capacity()) * sizeof(float) +
          k.keypoints.capacity() * sizeof(Keypoint) + k.descriptors.capacity() +
-         k.embedder_id.capacity() + kOverhead;
+         k.shape.capacity() + k.embedder_id.capacity() + kOverhead;
 }
 
 ViewPtr ViewCache::Find(uint64_t handle) {
