@@ -2,7 +2,10 @@
 
 #include <openssl/evp.h>
 
+#include <array>
 #include <climits>
+#include <cstdint>
+#include <cstring>
 
 namespace iom {
 namespace {
@@ -17,40 +20,67 @@ namespace {
 //    padding), which EVP_DecodeBlock silently drops;
 //  - the exact length: EVP_DecodeBlock counts '=' as decoded zero bytes.
 
-bool IsSpace(char c) { return c == ' ' || c == '\n' || c == '\r' || c == '\t'; }
+// What each byte is to the decoder: 0..63 the symbol's value, or one of
+// the classes below. One table lookup per byte: bodies carry ~330 KB of
+// base64 per encounter, and this scan runs on every byte of it.
+constexpr int8_t kPad = 64;
+constexpr int8_t kSpace = 65;
+constexpr int8_t kBad = -1;
 
-// The 6-bit value of a base64 symbol, -1 if `c` is not one.
-int SymbolValue(char c) {
-  if (c >= 'A' && c <= 'Z') return c - 'A';
-  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-  if (c >= '0' && c <= '9') return c - '0' + 52;
-  if (c == '+') return 62;
-  if (c == '/') return 63;
-  return -1;
+constexpr std::array<int8_t, 256> MakeClasses() {
+  std::array<int8_t, 256> t{};
+  for (size_t i = 0; i < t.size(); ++i) t[i] = kBad;
+  for (int i = 0; i < 26; ++i) {
+    t['A' + i] = static_cast<int8_t>(i);
+    t['a' + i] = static_cast<int8_t>(26 + i);
+  }
+  for (int i = 0; i < 10; ++i) t['0' + i] = static_cast<int8_t>(52 + i);
+  t['+'] = 62;
+  t['/'] = 63;
+  t['='] = kPad;
+  for (char c : {' ', '\n', '\r', '\t'})
+    t[static_cast<unsigned char>(c)] = kSpace;
+  return t;
 }
 
-// The symbols of `text` without whitespace and padding, checked.
-StatusOr<std::string> Symbols(std::string_view text) {
-  std::string symbols;
-  symbols.reserve(text.size());
+constexpr std::array<int8_t, 256> kClass = MakeClasses();
+
+int8_t ClassOf(char c) { return kClass[static_cast<unsigned char>(c)]; }
+
+// The symbols of `text` without whitespace and padding, checked: a view of
+// `text` itself when it has no whitespace (what clients send: no copy),
+// else of a compacted copy kept in `*storage`.
+StatusOr<std::string_view> Symbols(std::string_view text,
+                                   std::string* storage) {
   size_t padding = 0;
+  bool spaces = false;
   for (char c : text) {
-    if (IsSpace(c)) continue;
-    if (c == '=') {
+    const int8_t k = ClassOf(c);
+    if (k >= 0 && k < kPad) {
+      if (padding > 0) return InvalidArgument("base64: invalid character");
+    } else if (k == kPad) {
       ++padding;
-      continue;
-    }
-    if (SymbolValue(c) < 0 || padding > 0) {
+    } else if (k == kSpace) {
+      spaces = true;
+    } else {
       return InvalidArgument("base64: invalid character");
     }
-    symbols += c;
+  }
+  std::string_view symbols = text.substr(0, text.size() - padding);
+  if (spaces) {
+    storage->reserve(text.size());
+    for (char c : text) {
+      const int8_t k = ClassOf(c);
+      if (k >= 0 && k < kPad) storage->push_back(c);
+    }
+    symbols = *storage;
   }
   const size_t tail = symbols.size() % 4;
   // A 1-symbol tail holds no whole byte; a 2- or 3-symbol tail's unused
   // low bits (4 or 2) must be zero, or two texts would decode alike.
   const int unused = tail == 2 ? 0x0f : tail == 3 ? 0x03 : 0;
   if (padding > 2 || tail == 1 ||
-      (unused != 0 && (SymbolValue(symbols.back()) & unused) != 0)) {
+      (unused != 0 && (ClassOf(symbols.back()) & unused) != 0)) {
     return InvalidArgument("base64: truncated or malformed tail");
   }
   return symbols;
@@ -62,10 +92,10 @@ std::string Base64Encode(std::string_view bytes) {
   // EVP_EncodeBlock writes 4 symbols per 3 bytes, padded, and a NUL; it
   // takes an int length (request bodies are capped far below).
   std::string out((bytes.size() + 2) / 3 * 4 + 1, '\0');
-  const int n = EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()),
-                                reinterpret_cast<const unsigned char*>(
-                                    bytes.data()),
-                                static_cast<int>(bytes.size()));
+  const int n =
+      EVP_EncodeBlock(reinterpret_cast<unsigned char*>(out.data()),
+                      reinterpret_cast<const unsigned char*>(bytes.data()),
+                      static_cast<int>(bytes.size()));
   out.resize(static_cast<size_t>(n));
   return out;
 }
@@ -79,19 +109,30 @@ StatusOr<std::string> Base64Decode(std::string_view text) {
     }
     text.remove_prefix(comma + 1);
   }
-  IOM_ASSIGN_OR_RETURN(std::string symbols, Symbols(text));
+  std::string storage;
+  IOM_ASSIGN_OR_RETURN(const std::string_view symbols, Symbols(text, &storage));
   if (symbols.size() > static_cast<size_t>(INT_MAX) - 3) {
     return InvalidArgument("base64: input too large");
   }
-  const size_t pad = (4 - symbols.size() % 4) % 4;
-  symbols.append(pad, '=');
-  std::string out(symbols.size() / 4 * 3, '\0');
+  // The whole quads straight from the text, then the tail padded to one.
+  const size_t whole = symbols.size() / 4 * 4;
+  const size_t tail = symbols.size() - whole;
+  std::string out(whole / 4 * 3 + 3, '\0');
+  auto* to = reinterpret_cast<unsigned char*>(out.data());
   const int n = EVP_DecodeBlock(
-      reinterpret_cast<unsigned char*>(out.data()),
-      reinterpret_cast<const unsigned char*>(symbols.data()),
-      static_cast<int>(symbols.size()));
+      to, reinterpret_cast<const unsigned char*>(symbols.data()),
+      static_cast<int>(whole));
   if (n < 0) return InvalidArgument("base64: invalid character");
-  out.resize(static_cast<size_t>(n) - pad);
+  size_t size = static_cast<size_t>(n);
+  if (tail > 0) {
+    unsigned char quad[4] = {'=', '=', '=', '='};
+    std::memcpy(quad, symbols.data() + whole, tail);
+    if (EVP_DecodeBlock(to + size, quad, 4) < 0) {
+      return InvalidArgument("base64: invalid character");
+    }
+    size += tail - 1;  // 2 symbols hold 1 byte, 3 hold 2
+  }
+  out.resize(size);
   return out;
 }
 
