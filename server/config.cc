@@ -127,6 +127,21 @@ void AddMemoryOptions(CLI::App& app, DaemonConfig& c) {
       ->envname("IOM_KEY_VIEW_WORKERS")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
+  app.add_option("--key-view-frames", c.key_view_frames,
+                 "of an encounter's later frames, at most this many keyed")
+      ->envname("IOM_KEY_VIEW_FRAMES")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  app.add_option("--key-view-hold-ms", c.key_view_hold_ms,
+                 "keying of later frames waits this long after the answer")
+      ->envname("IOM_KEY_VIEW_HOLD_MS")
+      ->check(CLI::Range(0, 86'400'000))
+      ->capture_default_str();
+  app.add_option("--key-view-nice", c.key_view_nice,
+                 "niceness added to the key-view threads (answers first)")
+      ->envname("IOM_KEY_VIEW_NICE")
+      ->check(CLI::Range(0, 19))
+      ->capture_default_str();
   app.add_option("--ambiguity-threshold", c.ambiguity_threshold,
                  "contradictions before a key is marked ambiguous")
       ->envname("IOM_AMBIGUITY_THRESHOLD")
@@ -232,6 +247,7 @@ DaemonConfig DefaultConfig() {
   c.qr = std::string(QrModeName(recog.qr_mode));
   const memory::MemoryConfig memory;
   c.add_key_views = memory.add_key_views;
+  c.key_view_frames = memory.max_key_view_frames;
   c.max_recall_frames =
       static_cast<int>(memory.request_limits.max_recall_frames);
   c.ambiguity_threshold = memory.ambiguity_threshold;
@@ -357,6 +373,9 @@ std::string ConfigToText(const DaemonConfig& c) {
       << "add-key-views = " << c.add_key_views << "\n"
       << "max-recall-frames = " << c.max_recall_frames << "\n"
       << "key-view-workers = " << c.key_view_workers << "\n"
+      << "key-view-frames = " << c.key_view_frames << "\n"
+      << "key-view-hold-ms = " << c.key_view_hold_ms << "\n"
+      << "key-view-nice = " << c.key_view_nice << "\n"
       << "ambiguity-threshold = " << c.ambiguity_threshold << "\n"
       << "vlm-distill = " << c.vlm_distill << "\n"
       << "recall-verifier = " << c.recall_verifier << "\n"

@@ -59,6 +59,9 @@ struct DaemonConfig {
   bool add_key_views = false;       // component
   int max_recall_frames = 0;        // component; frames of one recall
   int key_view_workers = 1;         // threads keying frames after the answer
+  int key_view_frames = 0;          // component; later frames keyed at most
+  int key_view_hold_ms = 0;         // key_views jobs wait this long when due
+  int key_view_nice = 10;           // niceness added to those threads
   int ambiguity_threshold = 0;      // component
   std::string vlm_distill;          // component
   std::string recall_verifier;      // component

@@ -240,6 +240,7 @@ Status Daemon::OpenMemory(const DaemonConfig& config) {
   }
   memory::MemoryConfig mc;
   mc.add_key_views = config.add_key_views;
+  mc.max_key_view_frames = config.key_view_frames;
   mc.request_limits.max_recall_frames =
       static_cast<size_t>(config.max_recall_frames);
   mc.ambiguity_threshold = config.ambiguity_threshold;
@@ -280,7 +281,9 @@ Status Daemon::StartJobs(const DaemonConfig& config) {
       jobs::JobRunnerOptions{.workers = config.key_view_workers,
                              .max_attempts = config.job_max_attempts,
                              .backoff_initial_ms = 500,
-                             .kinds = {memory::kKeyViewsJob}});
+                             .kinds = {memory::kKeyViewsJob},
+                             .hold_ms = config.key_view_hold_ms,
+                             .nice = config.key_view_nice});
   parts_->key_view_jobs->Register(memory::kKeyViewsJob,
                                   parts_->memory->MakeKeyViewJobHandler());
   jobs::JobRunner* views = parts_->key_view_jobs.get();

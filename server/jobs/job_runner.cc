@@ -1,6 +1,9 @@
 #include "server/jobs/job_runner.h"
 
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -52,8 +55,9 @@ void JobRunner::Stop() {
 StatusOr<bool> JobRunner::RunOnce() {
   std::optional<store::JobRecord> job;
   IOM_RETURN_IF_ERROR(store_->Write([&](store::WriteTxn& txn) -> Status {
-    IOM_ASSIGN_OR_RETURN(job,
-                         txn.ClaimNextJob(clock_->NowMs(), options_.kinds));
+    IOM_ASSIGN_OR_RETURN(
+        job,
+        txn.ClaimNextJob(clock_->NowMs() - options_.hold_ms, options_.kinds));
     return Status::Ok();
   }));
   if (!job) return false;
@@ -117,6 +121,15 @@ Status JobRunner::WriteOutcome(
 }
 
 void JobRunner::WorkerLoop() {
+  if (options_.nice != 0) {
+    // On Linux a thread's niceness is its own (setpriority on its tid).
+    const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+    if (::setpriority(PRIO_PROCESS, tid,
+                      ::getpriority(PRIO_PROCESS, tid) + options_.nice) != 0) {
+      spdlog::warn("jobs: cannot lower the workers' priority (nice {})",
+                   options_.nice);
+    }
+  }
   while (true) {
     {
       std::lock_guard<std::mutex> lock(mu_);

@@ -50,6 +50,14 @@ struct JobRunnerOptions {
   // every kind. Runners with disjoint kinds share one queue, so a slow kind
   // (VLM distillation) does not hold up a fast one (key views).
   std::vector<std::string> kinds = {};
+  // A job is claimed only once it has been due this long. For holding
+  // background work back behind bursts of posts (and, in tests, for
+  // killing the daemon while a job is certainly still queued).
+  int64_t hold_ms = 0;
+  // Niceness added to the worker threads (Linux: per thread). Background
+  // work then takes the CPU the request threads leave, so a queue of it
+  // does not lengthen the answers' latency; 0: the daemon's priority.
+  int nice = 0;
 };
 
 class JobRunner {

@@ -11,6 +11,8 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -44,9 +46,29 @@ class KeyViewGate {
   StatusOr<std::string> Jpeg(std::string_view frame,
                              const std::optional<FrameRegion>& region) const;
 
+  // The pre-filter before a full key (docs/reliability.md#ingest): a frame
+  // whose thumbnail is as close as kNearDuplicate to one already judged for
+  // the instance (kept or skipped) cannot change the decision, so it is not
+  // keyed. Thumbnails live in memory only (a bounded cache: the last
+  // kThumbsPerInstance of the last kThumbInstances instances); after a
+  // restart frames are simply keyed again.
+  static constexpr int kThumbWidth = 16;
+  static constexpr int kThumbHeight = 12;
+  static constexpr double kNearDuplicate = 2.0;  // mean |grey difference|
+  static constexpr size_t kThumbsPerInstance = 16;
+  static constexpr size_t kThumbInstances = 4096;
+  // Errors: those of recog::FrameThumbnail (the frame is then keyed).
+  StatusOr<std::string> Thumbnail(std::string_view frame) const;
+  static double ThumbnailDistance(std::string_view a, std::string_view b);
+  bool JudgedAlike(int64_t instance_id, std::string_view thumbnail) const;
+  void RememberJudged(int64_t instance_id, std::string thumbnail);
+
  private:
   recog::Recognizer* recognizer_;
   std::array<std::mutex, 64> locks_;  // striped by instance id
+  mutable std::mutex thumbs_mu_;
+  std::map<int64_t, std::deque<std::string>> thumbs_;  // guarded by thumbs_mu_
+  std::deque<int64_t> thumb_order_;  // instances, oldest first; thumbs_mu_
 };
 
 }  // namespace iom::memory

@@ -6,6 +6,8 @@
 // the job ran leaves it queued; one in the middle resumes at its progress).
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 #include "server/memory/frames.h"
 #include "server/memory/memory_service.h"
 #include "server/recog/image.h"
@@ -39,13 +41,21 @@ class KeyViewJobHandler : public jobs::JobHandler {
     std::vector<std::string> frames;  // as stored, first frame 0
     std::vector<std::optional<FrameRegion>> regions;  // by stored frame
     std::vector<int64_t> pending;                     // stored frame indexes
-    std::optional<QrMode> qr;
+  };
+  // A frame that passed the pre-filter, and its thumbnail (empty: none).
+  struct Candidate {
+    int64_t index = 0;
+    std::string thumbnail;
   };
   StatusOr<Work> Load(const store::JobRecord& job);
+  // The frames worth a full key: not yet taken, not a repeat, not near
+  // identical to a frame already judged, at most max_key_view_frames.
+  std::vector<Candidate> Choose(const store::JobRecord& job, const Work& work);
+  std::string ThumbnailOf(const Work& work, int64_t index) const;
   // Keys one frame and stores it when it adds information. kNotFound when
   // the instance is gone.
   Status TakeFrame(const store::JobRecord& job, const Work& work,
-                   int64_t index);
+                   Candidate candidate);
   static bool RepeatsAnEarlierFrame(const Work& work, int64_t index);
   Status Store(const store::JobRecord& job, const Work& work, int64_t index,
                const recog::PreparedImage& prepared,
@@ -82,26 +92,75 @@ StatusOr<KeyViewJobHandler::Work> KeyViewJobHandler::Load(
     StatusOr<FrameRegion> region = ParseRegion(regions[i], "region", {});
     if (region.ok()) work.regions[i] = std::move(region).value();
   }
-  if (body.contains("qr") && body["qr"].is_string()) {
-    work.qr = ParseQrMode(body["qr"].get<std::string>());
-  }
   return work;
 }
 
 Status KeyViewJobHandler::Run(const store::JobRecord& job) {
   IOM_ASSIGN_OR_RETURN(Work work, Load(job));
   if (!work.instance_id) return Status::Ok();
-  for (int64_t index : work.pending) {
-    if (index < job.progress) continue;  // taken before a crash
-    if (RepeatsAnEarlierFrame(work, index)) {
-      ++d_.stats->key_view_frames_skipped;
-      continue;
-    }
-    Status taken = TakeFrame(job, work, index);
+  for (Candidate& candidate : Choose(job, work)) {
+    Status taken = TakeFrame(job, work, std::move(candidate));
     if (taken.code() == StatusCode::kNotFound) return Status::Ok();
     IOM_RETURN_IF_ERROR(taken);
   }
   return Status::Ok();
+}
+
+std::string KeyViewJobHandler::ThumbnailOf(const Work& work,
+                                           int64_t index) const {
+  // A region makes the frame another candidate than its whole picture.
+  if (work.regions[index]) return "";
+  StatusOr<std::string> t = d_.key_views->Thumbnail(work.frames[index]);
+  return t.ok() ? std::move(t).value() : "";
+}
+
+std::vector<KeyViewJobHandler::Candidate> KeyViewJobHandler::Choose(
+    const store::JobRecord& job, const Work& work) {
+  const auto size = static_cast<int64_t>(work.frames.size());
+  const int64_t instance = *work.instance_id;
+  // Frames of this encounter judged on the answer's path (not pending).
+  std::vector<std::string> judged;
+  for (int64_t i = 0; i < size; ++i) {
+    if (std::find(work.pending.begin(), work.pending.end(), i) ==
+        work.pending.end()) {
+      judged.push_back(ThumbnailOf(work, i));
+    }
+  }
+  std::vector<Candidate> kept;
+  for (int64_t index : work.pending) {
+    if (index < job.progress || index < 0 || index >= size) continue;
+    Candidate c{index, ""};
+    bool alike = RepeatsAnEarlierFrame(work, index);
+    if (!alike) {
+      c.thumbnail = ThumbnailOf(work, index);
+      alike = !c.thumbnail.empty() &&
+              (d_.key_views->JudgedAlike(instance, c.thumbnail) ||
+               std::any_of(judged.begin(), judged.end(), [&](auto& t) {
+                 return KeyViewGate::ThumbnailDistance(t, c.thumbnail) <=
+                        KeyViewGate::kNearDuplicate;
+               }));
+    }
+    if (alike) {
+      ++d_.stats->key_view_frames_skipped;
+      continue;
+    }
+    judged.push_back(c.thumbnail);
+    kept.push_back(std::move(c));
+  }
+  // Over the cap: frames spread over the encounter (its neighbours are the
+  // most alike), always its first and last.
+  const auto cap =
+      static_cast<size_t>(std::max(1, d_.config->max_key_view_frames));
+  if (kept.size() <= cap) return kept;
+  std::vector<Candidate> spread;
+  for (size_t i = 0; i < cap; ++i) {
+    const size_t at =
+        cap == 1 ? 0 : (i * (kept.size() - 1) + (cap - 1) / 2) / (cap - 1);
+    spread.push_back(std::move(kept[at]));
+  }
+  d_.stats->key_view_frames_skipped +=
+      static_cast<int64_t>(kept.size() - spread.size());
+  return spread;
 }
 
 // A robot standing still posts the same frame again: it cannot add a view
@@ -121,15 +180,16 @@ bool KeyViewJobHandler::RepeatsAnEarlierFrame(const Work& work, int64_t index) {
 }
 
 Status KeyViewJobHandler::TakeFrame(const store::JobRecord& job,
-                                    const Work& work, int64_t index) {
-  if (index < 0 || index >= static_cast<int64_t>(work.frames.size())) {
-    return Status::Ok();
-  }
+                                    const Work& work, Candidate candidate) {
+  const int64_t index = candidate.index;
   const std::string field = "frame " + std::to_string(index);
   const FrameRef ref{work.frames[index], &work.regions[index], field,
                      field + " region"};
   StatusOr<recog::PreparedImage> prepared =
-      PrepareFrame(*d_.recognizer, ref, work.qr, /*key_view_jpeg=*/false);
+      // No QR pass: a code is read on the answer's path, where it names
+      // the instance; here only the key is needed.
+      PrepareFrame(*d_.recognizer, ref, QrMode::kNever,
+                   /*key_view_jpeg=*/false);
   if (!prepared.ok()) {
     // The frame passed the gate before it was stored; one the decoder
     // refuses now would be refused on every retry.
@@ -141,6 +201,9 @@ Status KeyViewJobHandler::TakeFrame(const store::JobRecord& job,
   std::unique_lock<std::mutex> lock = d_.key_views->Lock(instance);
   const KeyViewDecision decision =
       d_.key_views->Decide(instance, prepared->key);
+  if (!candidate.thumbnail.empty()) {
+    d_.key_views->RememberJudged(instance, std::move(candidate.thumbnail));
+  }
   if (decision.action == KeyViewDecision::kSkip) {
     ++d_.stats->key_view_frames_skipped;
     return Status::Ok();

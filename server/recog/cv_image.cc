@@ -40,7 +40,8 @@ StatusOr<cv::Mat> DecodeImage(std::string_view bytes, const ImageLimits& limits,
                       const_cast<char*>(bytes.data()));
     // IGNORE_ORIENTATION: the header dimensions checked above stay the
     // decoded dimensions; robots send frames as the camera produced them.
-    image = cv::imdecode(buf, ReducedFlag(scale) | cv::IMREAD_IGNORE_ORIENTATION);
+    image =
+        cv::imdecode(buf, ReducedFlag(scale) | cv::IMREAD_IGNORE_ORIENTATION);
   } catch (const cv::Exception& e) {
     return InvalidArgument(std::string(ImageFormatName(inspected.format)) +
                            ": decoder error: " + e.what());
@@ -90,6 +91,19 @@ StatusOr<std::string> NormalizeToJpeg(std::string_view bytes, int max_side,
     return EncodeJpeg(ShrinkToFit(image, max_side), quality);
   } catch (const cv::Exception& e) {
     return Internal(std::string("resize error: ") + e.what());
+  }
+}
+
+StatusOr<std::string> FrameThumbnail(std::string_view bytes, int width,
+                                     int height, const ImageLimits& limits) {
+  IOM_ASSIGN_OR_RETURN(cv::Mat image, DecodeImage(bytes, limits, nullptr, 8));
+  try {
+    cv::Mat gray, small;
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+    cv::resize(gray, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+    return std::string(small.begin<uchar>(), small.end<uchar>());
+  } catch (const cv::Exception& e) {
+    return Internal(std::string("thumbnail error: ") + e.what());
   }
 }
 

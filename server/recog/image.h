@@ -57,6 +57,13 @@ StatusOr<ImageInfo> InspectImage(std::string_view bytes,
 StatusOr<std::string> NormalizeToJpeg(std::string_view bytes, int max_side,
                                       int quality, const ImageLimits& limits);
 
+// A tiny grayscale picture of the whole frame, `width` x `height` bytes
+// row by row, decoded at 1/8 scale (a JPEG is then mostly not decoded at
+// all): cheap enough to tell near-identical frames apart before keying
+// them. Same errors as NormalizeToJpeg.
+StatusOr<std::string> FrameThumbnail(std::string_view bytes, int width,
+                                     int height, const ImageLimits& limits);
+
 }  // namespace iom::recog
 
 #endif  // IOM_SERVER_RECOG_IMAGE_H_

@@ -312,6 +312,62 @@ TEST_F(MemoryServiceTest, LaterFramesAreKeyedByAJobAfterTheAnswer) {
   EXPECT_FALSE(encounter.contains("job"));  // no VLM distillation
 }
 
+// The same picture with other bytes, as a camera that stamps each frame
+// with its time writes it: a JPEG comment segment right after SOI.
+std::string Restamped(const std::string& jpeg, const std::string& stamp) {
+  const std::string segment = std::string("\xff\xfe\x00", 3) +
+                              static_cast<char>(stamp.size() + 2) + stamp;
+  return jpeg.substr(0, 2) + segment + jpeg.substr(2);
+}
+
+TEST_F(MemoryServiceTest, NearIdenticalFramesAreNotKeyedAndACapBoundsTheRest) {
+  EncounterRequest e;
+  e.task = "cabinet";
+  e.first_frame = SceneJpeg(1, 0);
+  e.operations = Log({{"pull-drawer", S}});
+  e.success = true;
+  auto first = Post(e);
+  ASSERT_TRUE(first.ok()) << first.status().ToString();
+  const int64_t id = first->body["instance_id"];
+  jobs::JobRunner runner(store_.get(), &SystemClock::Get(),
+                         {.kinds = {kKeyViewsJob}});
+  runner.Register(kKeyViewsJob, service_->MakeKeyViewJobHandler());
+  auto post_frames = [&](const std::string& key,
+                         std::vector<std::string> frames) {
+    EncounterRequest later = e;
+    later.first_frame.clear();
+    later.idempotency_key = key;
+    later.instance_id = id;
+    later.frames = std::move(frames);
+    auto posted = Post(later);
+    ASSERT_TRUE(posted.ok()) << posted.status().ToString();
+    StatusOr<bool> ran = runner.RunOnce();
+    ASSERT_TRUE(ran.ok() && *ran) << ran.status().ToString();
+  };
+  auto skipped = [&] {
+    return static_cast<int64_t>(service_->stats().key_view_frames_skipped);
+  };
+
+  // Frames 1 and 2 repeat frame 0's picture with other bytes: not keyed.
+  const std::string seven = SceneJpeg(7, 0);
+  post_frames("near", {seven, Restamped(seven, "t1"), Restamped(seven, "t2"),
+                       SceneJpeg(8, 0), SceneJpeg(9, 0)});
+  EXPECT_EQ(skipped(), 2);
+  const int views = Instance(id)["key_views"];
+  EXPECT_GE(views, 2);
+  EXPECT_LE(views, 4);
+  // Six new pictures: four keyed (the cap), two not.
+  post_frames("many", {SceneJpeg(13, 0), SceneJpeg(14, 0), SceneJpeg(15, 0),
+                       SceneJpeg(16, 0), SceneJpeg(17, 0), SceneJpeg(18, 0)});
+  EXPECT_EQ(skipped(), 2 + 6 - MemoryConfig{}.max_key_view_frames);
+  const int more = Instance(id)["key_views"];
+  EXPECT_GT(more, views);
+  // A later encounter's copy of a frame judged before is not keyed either.
+  post_frames("again", {Restamped(seven, "t3")});
+  EXPECT_EQ(skipped(), 2 + 2 + 1);
+  EXPECT_EQ(Instance(id)["key_views"], more);
+}
+
 TEST_F(MemoryServiceTest, TasksRegisterAndValidate) {
   json task = replies::TaskJson(**service_->GetTask("microwave"));
   task.erase("hidden_states");
