@@ -9,6 +9,7 @@ endif()
 
 iom_test(daemon_views_test
   SOURCES views_fixture.cc daemon_key_views_test.cc daemon_regions_test.cc
+          daemon_ingest_test.cc
   LIBS iom_test_support iom_proto PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
   LABELS integration)
 if(TARGET daemon_views_test)
