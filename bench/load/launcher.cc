@@ -1,8 +1,11 @@
 #include "bench/load/launcher.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 namespace iom::load {
 
@@ -42,6 +45,23 @@ Memory ReadMemory(pid_t pid) {
     if (key == "VmHWM:" && in >> value >> unit) m.hwm_kib = value;
   }
   return m;
+}
+
+double ReadCpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (pid <= 0 || !std::getline(in, line)) return -1;
+  // The command name (field 2) may hold spaces: count from its ')'.
+  const size_t close = line.rfind(')');
+  if (close == std::string::npos) return -1;
+  std::istringstream fields(line.substr(close + 2));
+  std::string field;
+  double ticks = 0;
+  // Fields 3..: state, ppid, ..., utime is field 14 and stime field 15.
+  for (int i = 3; i <= 15 && fields >> field; ++i) {
+    if (i >= 14) ticks += std::stod(field);
+  }
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
 }
 
 }  // namespace iom::load

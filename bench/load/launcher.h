@@ -40,6 +40,11 @@ struct Memory {
 };
 Memory ReadMemory(pid_t pid);
 
+// CPU seconds (user + system, all threads) a process has used, from
+// /proc/<pid>/stat; -1 when unreadable. What a run costs whatever else the
+// machine was doing: a shared machine's wall-clock rates are a floor.
+double ReadCpuSeconds(pid_t pid);
+
 }  // namespace iom::load
 
 #endif  // IOM_BENCH_LOAD_LAUNCHER_H_

@@ -286,11 +286,15 @@ int Run(const Options& o) {
   // RSS: at the start of the measured window, its peak, and at its end.
   Memory at_start, at_end;
   long peak = 0;
+  double cpu_from = -1;
   while (Clock::now() < end) {
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
     if (pid <= 0) continue;
     const Memory m = ReadMemory(pid);
-    if (at_start.rss_kib == 0 && Clock::now() >= measure_from) at_start = m;
+    if (at_start.rss_kib == 0 && Clock::now() >= measure_from) {
+      at_start = m;
+      cpu_from = ReadCpuSeconds(pid);
+    }
     if (Clock::now() >= measure_from) peak = std::max(peak, m.rss_kib);
     at_end = m;
   }
@@ -299,6 +303,15 @@ int Run(const Options& o) {
   const RouteReport recall = Summarise(samples, true, seconds);
   const RouteReport encounter = Summarise(samples, false, seconds);
   const Drain drain = WaitForJobs(host, port, auth, o.drain_timeout_s);
+  // The daemon's CPU over the window and the drain: per request, what the
+  // run costs on an idle machine (the clients' late requests, sent in the
+  // window's last moments, are a small error on top).
+  const double cpu_to = ReadCpuSeconds(pid);
+  const double cpu_s = cpu_from >= 0 && cpu_to >= 0 ? cpu_to - cpu_from : -1;
+  const size_t answered = recall.ok + encounter.ok;
+  const double cpu_ms_per_request =
+      cpu_s >= 0 && answered > 0 ? cpu_s * 1000 / static_cast<double>(answered)
+                                 : -1;
 
   int exit_code = 0;
   if (launched.pid() > 0) exit_code = launched.Stop();
@@ -326,6 +339,10 @@ int Run(const Options& o) {
       "encounters with their frames keyed: %.1f/s\n",
       static_cast<long long>(drain.queued_at_end), drain.seconds,
       drain.drained ? "" : " (NOT drained: timeout)", sustained);
+  std::printf(
+      "iomd CPU from the window's start to the drained queue: %.1f s, %.1f "
+      "ms per answered request (with its deferred work)\n",
+      cpu_s, cpu_ms_per_request);
   const size_t bad = recall.server_errors + encounter.server_errors;
   std::printf(
       "5xx other than 503/507: %zu; 503 without Retry-After: %zu; iomd exit "
@@ -335,27 +352,30 @@ int Run(const Options& o) {
           encounter.overloaded_without_retry_after,
       exit_code);
   if (!o.json_path.empty()) {
-    json report = {{"clients", o.clients},
-                   {"duration_s", o.duration_s},
-                   {"warmup_s", o.warmup_s},
-                   {"recall_share", o.recall_share},
-                   {"frames_per_encounter", o.frames},
-                   {"frame_kib", workload.frame_bytes() / 1024.0},
-                   {"iomd_args", o.iomd_args},
-                   {"recall", ToJson(recall)},
-                   {"encounter", ToJson(encounter)},
-                   {"jobs",
-                    {{"queued_at_end", drain.queued_at_end},
-                     {"drain_s", drain.seconds},
-                     {"drained", drain.drained},
-                     {"encounters_keyed_per_s", sustained}}},
-                   {"rss_mib",
-                    {{"start", at_start.rss_kib / 1024.0},
-                     {"peak", peak / 1024.0},
-                     {"end", at_end.rss_kib / 1024.0},
-                     {"growth", (at_end.rss_kib - at_start.rss_kib) / 1024.0},
-                     {"hwm", at_end.hwm_kib / 1024.0}}},
-                   {"iomd_exit", exit_code}};
+    json report = {
+        {"clients", o.clients},
+        {"duration_s", o.duration_s},
+        {"warmup_s", o.warmup_s},
+        {"recall_share", o.recall_share},
+        {"frames_per_encounter", o.frames},
+        {"frame_kib", workload.frame_bytes() / 1024.0},
+        {"iomd_args", o.iomd_args},
+        {"recall", ToJson(recall)},
+        {"encounter", ToJson(encounter)},
+        {"jobs",
+         {{"queued_at_end", drain.queued_at_end},
+          {"drain_s", drain.seconds},
+          {"drained", drain.drained},
+          {"encounters_keyed_per_s", sustained}}},
+        {"iomd_cpu",
+         {{"seconds", cpu_s}, {"ms_per_answered_request", cpu_ms_per_request}}},
+        {"rss_mib",
+         {{"start", at_start.rss_kib / 1024.0},
+          {"peak", peak / 1024.0},
+          {"end", at_end.rss_kib / 1024.0},
+          {"growth", (at_end.rss_kib - at_start.rss_kib) / 1024.0},
+          {"hwm", at_end.hwm_kib / 1024.0}}},
+        {"iomd_exit", exit_code}};
     std::ofstream(o.json_path) << report.dump(2) << "\n";
   }
   if (!data_dir.empty() && !o.keep_data) {
