@@ -128,7 +128,7 @@ void AddMemoryOptions(CLI::App& app, DaemonConfig& c) {
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--key-view-frames", c.key_view_frames,
-                 "of an encounter's later frames, at most this many keyed")
+                 "of an encounter's frames, at most this many keyed in all")
       ->envname("IOM_KEY_VIEW_FRAMES")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();

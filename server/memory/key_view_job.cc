@@ -147,11 +147,19 @@ std::vector<KeyViewJobHandler::Candidate> KeyViewJobHandler::Choose(
     judged.push_back(c.thumbnail);
     kept.push_back(std::move(c));
   }
-  // Over the cap: frames spread over the encounter (its neighbours are the
-  // most alike), always its first and last.
-  const auto cap =
-      static_cast<size_t>(std::max(1, d_.config->max_key_view_frames));
+  // The cap counts the frames keyed on the answer's path too. Over it:
+  // frames spread over the encounter (neighbours are the most alike),
+  // always its first and last.
+  const size_t keyed_before = work.frames.size() > work.pending.size()
+                                  ? work.frames.size() - work.pending.size()
+                                  : 0;
+  const auto limit = static_cast<size_t>(d_.config->max_key_view_frames);
+  const size_t cap = limit > keyed_before ? limit - keyed_before : 0;
   if (kept.size() <= cap) return kept;
+  if (cap == 0) {
+    d_.stats->key_view_frames_skipped += static_cast<int64_t>(kept.size());
+    return {};
+  }
   std::vector<Candidate> spread;
   for (size_t i = 0; i < cap; ++i) {
     const size_t at =

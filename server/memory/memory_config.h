@@ -28,12 +28,13 @@ struct MemoryConfig {
   // is keyed before the answer when the answer needs it; the others by a
   // "key_views" job after it.
   bool add_key_views = true;
-  // At most this many of an encounter's later frames get a full key in the
-  // key_views job, spread over the encounter, after the pre-filter
-  // (byte-identical repeats and near-identical thumbnails are dropped
-  // first): the background work per encounter is bounded, so it keeps up
-  // with the posts (docs/reliability.md#ingest).
-  int max_key_view_frames = 4;
+  // At most this many of an encounter's frames get a full key, in all: the
+  // first frame when the answer needs it, the others in the key_views job,
+  // spread over the encounter, after a pre-filter (byte-identical repeats
+  // and near-identical thumbnails are dropped first). The background work
+  // per encounter is bounded, so it keeps up with the posts
+  // (docs/reliability.md#ingest).
+  int max_key_view_frames = 3;
   // Contradictions of one stored procedure before its key is reported
   // ambiguous (perceptual aliasing) instead of being flipped again.
   int ambiguity_threshold = 2;

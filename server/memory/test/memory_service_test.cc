@@ -356,15 +356,16 @@ TEST_F(MemoryServiceTest, NearIdenticalFramesAreNotKeyedAndACapBoundsTheRest) {
   const int views = Instance(id)["key_views"];
   EXPECT_GE(views, 2);
   EXPECT_LE(views, 4);
-  // Six new pictures: four keyed (the cap), two not.
+  // Six new pictures: as many keyed as the cap allows.
   post_frames("many", {SceneJpeg(13, 0), SceneJpeg(14, 0), SceneJpeg(15, 0),
                        SceneJpeg(16, 0), SceneJpeg(17, 0), SceneJpeg(18, 0)});
-  EXPECT_EQ(skipped(), 2 + 6 - MemoryConfig{}.max_key_view_frames);
+  const int over_cap = 6 - MemoryConfig{}.max_key_view_frames;
+  EXPECT_EQ(skipped(), 2 + over_cap);
   const int more = Instance(id)["key_views"];
   EXPECT_GT(more, views);
   // A later encounter's copy of a frame judged before is not keyed either.
   post_frames("again", {Restamped(seven, "t3")});
-  EXPECT_EQ(skipped(), 2 + 2 + 1);
+  EXPECT_EQ(skipped(), 2 + over_cap + 1);
   EXPECT_EQ(Instance(id)["key_views"], more);
 }
 
