@@ -1,9 +1,8 @@
 #include "bench/recog/accuracy.h"
 
-#include <cstdlib>
-
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -68,9 +67,9 @@ int OffsetFrom(const std::vector<int>& registered, int deg) {
 Frame MakePrepared(const Recognizer& rec, const cv::Mat& image, Variant v,
                    uint64_t scene_seed, uint64_t view_seed) {
   const Variant photo = v == Variant::kViews3 ? Variant::kClean : v;
-  const std::string bytes =
-      v == Variant::kInPlace ? MakeInPlaceFrame(image, scene_seed, view_seed)
-                             : MakeFrame(image, photo, view_seed);
+  const std::string bytes = v == Variant::kInPlace
+                                ? MakeInPlaceFrame(image, scene_seed, view_seed)
+                                : MakeFrame(image, photo, view_seed);
   Frame f;
   PrepareOptions options;
   options.key_view_jpeg = false;
@@ -78,8 +77,8 @@ Frame MakePrepared(const Recognizer& rec, const cv::Mat& image, Variant v,
     // The box a detector would give: where the object was pasted.
     cv::Rect box;
     PasteOnClutter(image, cv::Size(320, 240), view_seed, &box);
-    options.region = Region{.box = RegionBox{box.x, box.y, box.width,
-                                             box.height}};
+    options.region =
+        Region{.box = RegionBox{box.x, box.y, box.width, box.height}};
   }
   StatusOr<PreparedImage> p = rec.Prepare(bytes, options);
   if (p.ok()) f.key = std::move(p->key);
@@ -102,8 +101,8 @@ FrameMap PrepareFrames(const Recognizer& rec, const Coil& coil, Variant v,
     const uint64_t scene = Seed(obj, base, kRegister, v);
     for (int r : regs) {
       if (!views.count(r)) continue;
-      frames[{obj, r, kRegister}] = MakePrepared(
-          rec, views.at(r), v, scene, Seed(obj, r, kRegister, v));
+      frames[{obj, r, kRegister}] =
+          MakePrepared(rec, views.at(r), v, scene, Seed(obj, r, kRegister, v));
       for (int off : offsets) {
         for (int deg : {(r + off) % 360, (r - off + 360) % 360}) {
           if (frames.count({obj, deg, kQuery}) || !views.count(deg)) continue;
@@ -116,11 +115,10 @@ FrameMap PrepareFrames(const Recognizer& rec, const Coil& coil, Variant v,
   return frames;
 }
 
-std::unique_ptr<Recognizer> Register(const RecognizerConfig& base_config,
-                                     const FrameMap& frames,
-                                     const std::vector<int>& objects,
-                                     std::map<int, std::vector<const Frame*>>*
-                                         registered) {
+std::unique_ptr<Recognizer> Register(
+    const RecognizerConfig& base_config, const FrameMap& frames,
+    const std::vector<int>& objects,
+    std::map<int, std::vector<const Frame*>>* registered) {
   RecognizerConfig config = base_config;
   config.max_candidates = 1000;  // every registered object
   std::unique_ptr<Recognizer> rec = MakeRecognizer(config);
@@ -156,8 +154,8 @@ void RunFold(const FrameMap& frames, const std::vector<int>& objs,
     const int off = OffsetFrom(regs, deg);
     if (std::find(o.offsets.begin(), o.offsets.end(), off) == o.offsets.end())
       continue;
-    QueryOutcome base_q{.offset = off, .known = registered.count(obj) > 0,
-                        .truth = obj};
+    QueryOutcome base_q{
+        .offset = off, .known = registered.count(obj) > 0, .truth = obj};
     QueryOutcome fused = base_q, hist = base_q;
     const Recognition r = rec->Recognize(q.key);
     if (!r.candidates.empty()) {

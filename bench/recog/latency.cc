@@ -96,10 +96,9 @@ void AddSample(const PreparedImage& p, double total_ms, StageTimes* t) {
 // Each frame is prepared with every option in turn (kAlways on every fifth
 // frame: it decodes every frame), so load on the shared machine affects
 // them alike.
-std::vector<StageTimes> TimePrepare(const Recognizer& rec,
-                                    const std::vector<std::string>& frames,
-                                    int samples,
-                                    const std::vector<PrepareOptions>& options) {
+std::vector<StageTimes> TimePrepare(
+    const Recognizer& rec, const std::vector<std::string>& frames, int samples,
+    const std::vector<PrepareOptions>& options) {
   std::vector<StageTimes> t(options.size());
   for (int i = 0; i < samples; ++i) {
     const std::string& f = frames[i % frames.size()];
@@ -124,8 +123,7 @@ std::vector<LatencyRow> KeyLatency(const Recognizer& rec,
   }
   options.push_back(PrepareOptions{.key_view_jpeg = true, .qr = QrMode::kAuto});
   // Warm-up: first calls pay for page faults and lazy OpenCV set-up.
-  (void)TimePrepare(rec, frames, static_cast<int>(frames.size()),
-                    {options[0]});
+  (void)TimePrepare(rec, frames, static_cast<int>(frames.size()), {options[0]});
   const std::vector<StageTimes> t = TimePrepare(rec, frames, samples, options);
   std::vector<LatencyRow> rows;
   for (size_t k = 0; k < 3; ++k) {
@@ -141,8 +139,8 @@ std::vector<LatencyRow> KeyLatency(const Recognizer& rec,
     rows.push_back(Row("  QR " + m, 0, "-", t[k].qr));
     rows.push_back(Row("  colour + ORB", 0, "-", t[k].key));
   }
-  rows.push_back(Row("key + key-view jpeg, QR auto (" + size + ")", 0, "-",
-                     t[3].total));
+  rows.push_back(
+      Row("key + key-view jpeg, QR auto (" + size + ")", 0, "-", t[3].total));
   rows.push_back(Row("  key-view jpeg encode", 0, "-", t[3].jpeg));
   return rows;
 }
