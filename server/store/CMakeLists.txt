@@ -10,6 +10,8 @@ add_custom_command(
   OUTPUT ${IOM_STORE_MIGRATIONS_CC}
   COMMAND ${CMAKE_COMMAND} -DSQL_DIR=${IOM_STORE_SQL_DIR}
           -DOUTPUT=${IOM_STORE_MIGRATIONS_CC}
+          -DHEADER=server/store/migrations.h -DNAMESPACE=iom::store
+          -DTYPE=Migration -DFUNCTION=EmbeddedMigrations
           -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_sql.cmake
   DEPENDS ${IOM_STORE_MIGRATION_FILES}
           ${CMAKE_CURRENT_SOURCE_DIR}/embed_sql.cmake

@@ -8,9 +8,11 @@ add_custom_command(
   OUTPUT ${IOM_PG_MIGRATIONS_CC}
   COMMAND ${CMAKE_COMMAND} -DSQL_DIR=${IOM_PG_SQL_DIR}
           -DOUTPUT=${IOM_PG_MIGRATIONS_CC}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_pg_sql.cmake
+          -DHEADER=server/store/pg/migrations.h -DNAMESPACE=iom::store::pg
+          -DTYPE=PgMigration -DFUNCTION=PgMigrations
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/../embed_sql.cmake
   DEPENDS ${IOM_PG_MIGRATION_FILES}
-          ${CMAKE_CURRENT_SOURCE_DIR}/embed_pg_sql.cmake
+          ${CMAKE_CURRENT_SOURCE_DIR}/../embed_sql.cmake
   COMMENT "Embedding PostgreSQL migrations"
   VERBATIM)
 
