@@ -151,4 +151,25 @@ void EncodeRow(const TableSpec& table, const Row& row, size_t first,
   }
 }
 
+StatusOr<const TableSpec*> CatalogEntry(const TableSpec& table) {
+  for (const TableSpec& t : CopyTables()) {
+    if (t.name == table.name && t.columns.size() == table.columns.size()) {
+      return &t;
+    }
+  }
+  return InvalidArgument("store: copy: no table '" + std::string(table.name) +
+                         "' in the catalog");
+}
+
+Status CheckRowWidths(const TableSpec& table, const std::vector<Row>& rows) {
+  for (const Row& row : rows) {
+    if (row.size() != table.columns.size()) {
+      return InvalidArgument("store: copy: a row of " +
+                             std::string(table.name) +
+                             " has the wrong number of cells");
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace iom::store

@@ -86,6 +86,16 @@ struct TableSpec {
 // the two special entries last.
 std::span<const TableSpec> CopyTables();
 
+// The special catalog entry of the id sequences (name, last id handed out).
+inline constexpr std::string_view kIdSequences = "id_sequences";
+
+// The catalog's entry named like `table`, checked to have its columns;
+// kInvalidArgument for a table not in the catalog. Both backends' Export
+// and Import start with it, so they refuse the same requests.
+StatusOr<const TableSpec*> CatalogEntry(const TableSpec& table);
+// kInvalidArgument unless every row has one cell per column of `table`.
+Status CheckRowWidths(const TableSpec& table, const std::vector<Row>& rows);
+
 // Called once per row. A non-OK return stops the export and is returned.
 using RowVisitor = std::function<Status(const Row& row)>;
 

@@ -10,19 +10,6 @@ namespace {
 
 using sqlite::Statement;
 
-constexpr std::string_view kIdSequences = "id_sequences";
-
-// The catalog's entry named like `table`, checked to have its columns.
-StatusOr<const TableSpec*> CatalogEntry(const TableSpec& table) {
-  for (const TableSpec& t : CopyTables()) {
-    if (t.name == table.name && t.columns.size() == table.columns.size()) {
-      return &t;
-    }
-  }
-  return InvalidArgument("store: copy: no table '" + std::string(table.name) +
-                         "' in the catalog");
-}
-
 std::string ColumnList(const TableSpec& t, size_t first, size_t count,
                        std::string_view sep, std::string_view pattern) {
   std::string out;
@@ -146,12 +133,7 @@ StatusOr<int64_t> SqliteWriteTxn::ImportIdSequence(const Row& row) {
 StatusOr<int64_t> SqliteWriteTxn::ImportRows(const TableSpec& table,
                                              const std::vector<Row>& rows) {
   IOM_ASSIGN_OR_RETURN(const TableSpec* t, CatalogEntry(table));
-  for (const Row& row : rows) {
-    if (row.size() != t->columns.size()) {
-      return InvalidArgument("store: copy: a row of " + std::string(t->name) +
-                             " has the wrong number of cells");
-    }
-  }
+  IOM_RETURN_IF_ERROR(CheckRowWidths(*t, rows));
   int64_t changed = 0;
   if (t->name == kIdSequences) {
     for (const Row& row : rows) {

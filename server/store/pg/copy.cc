@@ -9,20 +9,9 @@
 namespace iom::store::pg {
 namespace {
 
-constexpr std::string_view kIdSequences = "id_sequences";
 // Rows fetched per round trip of an export: bounded memory for the image
 // tables.
 constexpr int kFetchRows = 500;
-
-StatusOr<const TableSpec*> CatalogEntry(const TableSpec& table) {
-  for (const TableSpec& t : CopyTables()) {
-    if (t.name == table.name && t.columns.size() == table.columns.size()) {
-      return &t;
-    }
-  }
-  return InvalidArgument("store: copy: no table '" + std::string(table.name) +
-                         "' in the catalog");
-}
 
 const char* SqlType(ColumnType type) {
   switch (type) {
@@ -165,12 +154,7 @@ StatusOr<int64_t> PgWriteTxn::ImportIdSequence(const Row& row) {
 StatusOr<int64_t> PgWriteTxn::ImportRows(const TableSpec& table,
                                          const std::vector<Row>& rows) {
   IOM_ASSIGN_OR_RETURN(const TableSpec* t, CatalogEntry(table));
-  for (const Row& row : rows) {
-    if (row.size() != t->columns.size()) {
-      return InvalidArgument("store: copy: a row of " + std::string(t->name) +
-                             " has the wrong number of cells");
-    }
-  }
+  IOM_RETURN_IF_ERROR(CheckRowWidths(*t, rows));
   int64_t changed = 0;
   if (t->name == kIdSequences) {
     for (const Row& row : rows) {
