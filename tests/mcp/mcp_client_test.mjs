@@ -105,8 +105,14 @@ before(async () => {
   seeded = taught.body;
 });
 
-after(() => {
-  daemon?.kill('SIGTERM');
+after(async () => {
+  // Wait for the exit: iomd writes its saved index into the data directory
+  // while it shuts down, and removing the directory under it fails.
+  if (daemon && daemon.exitCode === null && daemon.signalCode === null) {
+    const exited = new Promise((resolve) => daemon.once('exit', resolve));
+    daemon.kill('SIGTERM');
+    await exited;
+  }
   rmSync(dataDir, { recursive: true, force: true });
 });
 
