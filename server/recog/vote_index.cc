@@ -24,6 +24,7 @@ class In {
   explicit In(std::string_view b) : b_(b) {}
   bool Take(void* out, size_t n) {
     if (n > b_.size() - pos_) return ok_ = false;
+    if (n == 0) return true;  // `out` may be an empty vector's null data()
     std::memcpy(out, b_.data() + pos_, n);
     pos_ += n;
     return true;

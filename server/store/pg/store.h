@@ -50,8 +50,11 @@ struct PgStoreOptions {
   ConnOptions conn = {};
   int pool_size = 8;
   int pool_wait_ms = 5000;
-  // Attempts of one Write on serialization failure or deadlock.
-  int max_write_attempts = 10;
+  // Attempts of one Write on serialization failure or deadlock. Job
+  // claims of several workers race for the same oldest rows, and under
+  // SERIALIZABLE a claim can lose many times in a row: with 10 attempts
+  // four workers on 200 jobs ran out in 5 of 12 runs.
+  int max_write_attempts = 32;
   // replica_id defaults to the host name (OpenStore: IOM_REPLICA_ID).
   JobLease lease = {};
   const Clock* clock = &SystemClock::Get();
