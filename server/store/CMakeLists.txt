@@ -18,6 +18,7 @@ add_custom_command(
 
 find_package(OpenSSL REQUIRED)  # SHA-256 of the copy checksums (copy.cc)
 add_library(iom_store
+  changes.cc
   codec.cc
   copy.cc
   migrations.cc

@@ -7,6 +7,12 @@ namespace {
 
 using T = ColumnType;
 
+// Left out on purpose (migration 0005 / pg 0002): instance_keys.change_seq
+// and key_view_tombstones. They tell the replicas of one database what
+// changed since a seq of THAT database; a copy is a new database, whose
+// triggers number the copied views themselves, and whose replicas load
+// everything at start, so the source's tombstones would only replay
+// deletes of rows the copy never had.
 const std::vector<TableSpec>& Catalog() {
   static const std::vector<TableSpec> tables = {
       {"tasks",

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "server/store/changes.h"
 #include "server/store/codec.h"
 #include "server/store/sqlite_txn.h"
 
@@ -208,6 +209,40 @@ StatusOr<int64_t> SqliteReadTxn::KeyViewChangeSeq() {
   IOM_ASSIGN_OR_RETURN(bool row, st.Step());
   if (!row) return Internal("store: key_view_change_seq has no row");
   return st.Int(0);
+}
+
+StatusOr<KeyViewChanges> SqliteReadTxn::KeyViewChangesSince(int64_t after,
+                                                            int limit) {
+  if (limit <= 0) return InvalidArgument("store: change limit must be > 0");
+  IOM_ASSIGN_OR_RETURN(
+      Statement written,
+      db_.Prepare("SELECT change_seq, instance_id, id, descriptor "
+                  "FROM instance_keys WHERE change_seq > ?1 "
+                  "ORDER BY change_seq LIMIT ?2",
+                  "read written key views"));
+  written.BindInt(1, after);
+  written.BindInt(2, limit);
+  IOM_ASSIGN_OR_RETURN(
+      std::vector<WrittenKeyView> views,
+      CollectRows(written, [](const Statement& s) -> StatusOr<WrittenKeyView> {
+        return WrittenKeyView{s.Int(0), s.Int(1), s.Int(2), s.Blob(3)};
+      }));
+  IOM_ASSIGN_OR_RETURN(
+      Statement deleted,
+      db_.Prepare("SELECT seq, instance_id, coalesce(key_view_id, 0) "
+                  "FROM key_view_tombstones WHERE seq > ?1 "
+                  "ORDER BY seq LIMIT ?2",
+                  "read key view tombstones"));
+  deleted.BindInt(1, after);
+  deleted.BindInt(2, limit);
+  IOM_ASSIGN_OR_RETURN(
+      std::vector<DeletedKeyView> gone,
+      CollectRows(deleted, [](const Statement& s) -> StatusOr<DeletedKeyView> {
+        return DeletedKeyView{s.Int(0), s.Int(1), s.Int(2)};
+      }));
+  IOM_ASSIGN_OR_RETURN(int64_t current, KeyViewChangeSeq());
+  return internal::MergeKeyViewChanges(std::move(views), std::move(gone), limit,
+                                       current);
 }
 
 StatusOr<std::string> SqliteReadTxn::GetKeyViewJpeg(int64_t key_view_id) {

@@ -42,6 +42,8 @@ class SqliteReadTxn : public virtual ReadTxn {
       int64_t instance_id) override;
   Status ForEachKeyView(const KeyViewVisitor& visit) override;
   StatusOr<int64_t> KeyViewChangeSeq() override;
+  StatusOr<KeyViewChanges> KeyViewChangesSince(int64_t after,
+                                               int limit) override;
   StatusOr<std::string> GetKeyViewJpeg(int64_t key_view_id) override;
   StatusOr<std::string> GetFirstKeyViewJpeg(int64_t instance_id) override;
   StatusOr<std::optional<ProcedureRecord>> GetProcedure(

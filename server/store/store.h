@@ -38,6 +38,7 @@
 #ifndef IOM_SERVER_STORE_STORE_H_
 #define IOM_SERVER_STORE_STORE_H_
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -76,6 +77,17 @@ class Store {
   // "ok", or the problems the database's own consistency checks found, one
   // per line. SQLite: integrity_check and foreign_key_check.
   virtual StatusOr<std::string> IntegrityCheck() = 0;
+
+  // Waits until the key-view change seq (txn.h) may have passed
+  // `after_seq`, at most `timeout`; true when it may have (read
+  // KeyViewChangesSince to see), false at the timeout. A replica's index
+  // follows the others with it (server/index_sync.h). This default, for a
+  // backend without notifications (SQLite), reads the counter once and
+  // otherwise sleeps out the timeout. PostgreSQL listens on 'iom_changes'
+  // on a connection of its own; after reconnecting it answers true, so a
+  // notification lost with the connection only delays the catch-up.
+  virtual StatusOr<bool> WaitForChange(int64_t after_seq,
+                                       std::chrono::milliseconds timeout);
 
   // The migration the schema is at (each backend numbers its own; the
   // store refuses to open a schema newer than the binary).

@@ -47,6 +47,32 @@ namespace iom::store {
 using KeyViewVisitor = std::function<Status(
     int64_t instance_id, int64_t key_view_id, std::string_view descriptor)>;
 
+// What changed in instances and key views after a given change seq
+// (ReadTxn::KeyViewChangesSince), for a replica that follows the others.
+// `written` is a view's state as of the snapshot (inserted or replaced at
+// `seq`); `deleted` a view (key_view_id set) or a whole instance
+// (key_view_id 0) removed at `seq`. Applying `written` and `deleted`
+// merged in seq order, then remembering `reached`, brings an index that
+// was at `after` to `reached`; applying one twice is harmless (a view is
+// replaced by id).
+struct WrittenKeyView {
+  int64_t seq = 0;
+  int64_t instance_id = 0;
+  int64_t key_view_id = 0;
+  std::string descriptor;
+};
+struct DeletedKeyView {
+  int64_t seq = 0;
+  int64_t instance_id = 0;
+  int64_t key_view_id = 0;  // 0: the instance with all its views
+};
+struct KeyViewChanges {
+  std::vector<WrittenKeyView> written;  // by seq
+  std::vector<DeletedKeyView> deleted;  // by seq
+  int64_t reached = 0;  // every change up to it is in here (or older)
+  bool more = false;    // the limit cut the list: ask again from `reached`
+};
+
 class ReadTxn {
  public:
   ReadTxn(const ReadTxn&) = delete;
@@ -75,6 +101,11 @@ class ReadTxn {
   // by one with every insert, delete or replace, never goes down. A saved
   // recognition index records it to tell whether it is behind the store.
   virtual StatusOr<int64_t> KeyViewChangeSeq() = 0;
+  // The changes with a seq above `after`, at most `limit` (> 0) of them,
+  // oldest first (migration 0005 / pg 0002). A view written several times
+  // shows once, as it is now.
+  virtual StatusOr<KeyViewChanges> KeyViewChangesSince(int64_t after,
+                                                       int limit) = 0;
   // "" if the view was stored without an image.
   virtual StatusOr<std::string> GetKeyViewJpeg(int64_t key_view_id) = 0;
   // The JPEG of the instance's oldest key view; kNotFound if it has none.

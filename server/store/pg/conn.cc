@@ -1,8 +1,10 @@
 #include "server/store/pg/conn.h"
 
 #include <libpq-fe.h>
+#include <poll.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <utility>
@@ -280,6 +282,33 @@ Status Conn::Run(std::string_view sql, std::string_view what) {
   Status status = StatusFromFailure(conn_, res, what);
   PQclear(res);
   return status;
+}
+
+// Notifications arrive on the socket between statements: poll it, let
+// libpq read what came, and drain the queue.
+StatusOr<std::vector<std::string>> Conn::WaitForNotifications(int timeout_ms) {
+  std::vector<std::string> out;
+  auto drain = [&] {
+    while (PGnotify* n = PQnotifies(conn_)) {
+      out.emplace_back(n->extra);
+      PQfreemem(n);
+    }
+  };
+  drain();
+  if (!out.empty()) return out;
+  const int fd = PQsocket(conn_);
+  if (fd < 0) return Unavailable("store: postgresql: listen connection lost");
+  pollfd pfd{.fd = fd, .events = POLLIN, .revents = 0};
+  const int ready = ::poll(&pfd, 1, timeout_ms);
+  if (ready < 0 && errno != EINTR) {
+    return Unavailable("store: postgresql: poll failed on listen connection");
+  }
+  if (ready > 0 && (PQconsumeInput(conn_) == 0 || !healthy())) {
+    return Unavailable("store: postgresql: listen connection lost: " +
+                       Message(PQerrorMessage(conn_)));
+  }
+  drain();
+  return out;
 }
 
 }  // namespace iom::store::pg

@@ -122,6 +122,10 @@ class Conn {
   bool in_failed_transaction() const;
   // True between BEGIN and COMMIT/ROLLBACK (also when failed).
   bool in_transaction() const;
+  // On a connection that ran LISTEN: waits up to `timeout_ms` for
+  // notifications and returns the payloads that arrived (empty at the
+  // timeout). kUnavailable once the connection is lost.
+  StatusOr<std::vector<std::string>> WaitForNotifications(int timeout_ms);
   // The server's process id, for tests that terminate a session.
   int backend_pid() const;
 

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "server/store/changes.h"
 #include "server/store/codec.h"
 #include "server/store/pg/txn.h"
 
@@ -209,6 +210,35 @@ StatusOr<int64_t> PgReadTxn::KeyViewChangeSeq() {
                       "read key view change seq"));
   if (r.rows() == 0) return Internal("store: key_view_change_seq has no row");
   return r.Int(0, 0);
+}
+
+StatusOr<KeyViewChanges> PgReadTxn::KeyViewChangesSince(int64_t after,
+                                                        int limit) {
+  if (limit <= 0) return InvalidArgument("store: change limit must be > 0");
+  IOM_ASSIGN_OR_RETURN(
+      Result w,
+      Query("SELECT change_seq, instance_id, id, descriptor "
+            "FROM instance_keys WHERE change_seq > $1::bigint "
+            "ORDER BY change_seq LIMIT $2::bigint",
+            {Param::Int(after), Param::Int(limit)}, "read written key views"));
+  std::vector<WrittenKeyView> views;
+  for (int i = 0; i < w.rows(); ++i) {
+    views.push_back({w.Int(i, 0), w.Int(i, 1), w.Int(i, 2),
+                     std::string(w.BytesView(i, 3))});
+  }
+  IOM_ASSIGN_OR_RETURN(
+      Result d, Query("SELECT seq, instance_id, coalesce(key_view_id, 0) "
+                      "FROM key_view_tombstones WHERE seq > $1::bigint "
+                      "ORDER BY seq LIMIT $2::bigint",
+                      {Param::Int(after), Param::Int(limit)},
+                      "read key view tombstones"));
+  std::vector<DeletedKeyView> gone;
+  for (int i = 0; i < d.rows(); ++i) {
+    gone.push_back({d.Int(i, 0), d.Int(i, 1), d.Int(i, 2)});
+  }
+  IOM_ASSIGN_OR_RETURN(int64_t current, KeyViewChangeSeq());
+  return store::internal::MergeKeyViewChanges(std::move(views), std::move(gone),
+                                              limit, current);
 }
 
 StatusOr<std::string> PgReadTxn::GetKeyViewJpeg(int64_t key_view_id) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <exception>
 #include <random>
 #include <thread>
@@ -170,6 +171,39 @@ int64_t PgStore::DatabaseSizeBytes() const {
   StatusOr<Result> r = lease->conn().Exec(
       "SELECT pg_database_size(current_database())", {}, "database size");
   return r.ok() ? r->Int(0, 0) : -1;
+}
+
+StatusOr<bool> PgStore::WaitForChange(int64_t after_seq,
+                                      std::chrono::milliseconds timeout) {
+  std::lock_guard lock(listen_mu_);
+  if (listen_ == nullptr || !listen_->healthy()) {
+    listen_.reset();
+    ConnOptions conn = options_.conn;
+    conn.application_name = "iomd-listen:" + options_.lease.replica_id;
+    conn.statement_timeout_ms = 0;  // it idles in LISTEN by design
+    StatusOr<std::unique_ptr<Conn>> opened = Conn::Open(conn);
+    Status listening = opened.ok()
+                           ? (*opened)->Run("LISTEN iom_changes", "listen")
+                           : opened.status();
+    if (!listening.ok()) {
+      std::this_thread::sleep_for(timeout);  // no busy loop while it is down
+      return listening;
+    }
+    listen_ = std::move(opened).value();
+    return true;  // changes may have gone by unheard: catch up
+  }
+  StatusOr<std::vector<std::string>> got =
+      listen_->WaitForNotifications(static_cast<int>(timeout.count()));
+  if (!got.ok()) {
+    listen_.reset();
+    return got.status();
+  }
+  for (const std::string& payload : *got) {
+    char* end = nullptr;
+    const long long seq = std::strtoll(payload.c_str(), &end, 10);
+    if (end == payload.c_str() || seq > after_seq) return true;
+  }
+  return false;
 }
 
 }  // namespace iom::store::pg

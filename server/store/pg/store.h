@@ -33,8 +33,10 @@
 #ifndef IOM_SERVER_STORE_PG_STORE_H_
 #define IOM_SERVER_STORE_PG_STORE_H_
 
+#include <chrono>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "proto/clock.h"
@@ -74,6 +76,11 @@ class PgStore final : public Store {
   // "ok" when the schema and its one-row tables are in place (PostgreSQL
   // enforces the foreign keys itself).
   StatusOr<std::string> IntegrityCheck() override;
+  // LISTEN 'iom_changes' on a connection of its own (application_name
+  // "iomd-listen:<replica_id>"), opened on first use and again after a
+  // loss; true right after (re)connecting. One waiter at a time.
+  StatusOr<bool> WaitForChange(int64_t after_seq,
+                               std::chrono::milliseconds timeout) override;
   int schema_version() const override { return schema_version_; }
   // pg_database_size of the database; -1 if it cannot be asked.
   int64_t DatabaseSizeBytes() const override;
@@ -89,6 +96,8 @@ class PgStore final : public Store {
 
   const PgStoreOptions options_;
   mutable Pool pool_;
+  std::mutex listen_mu_;
+  std::unique_ptr<Conn> listen_;  // guarded by listen_mu_
   int schema_version_ = 0;
 };
 
