@@ -1,4 +1,4 @@
-add_library(iom_daemon config.cc daemon.cc index_keeper.cc migrate.cc)
+add_library(iom_daemon config.cc daemon.cc index_keeper.cc index_sync.cc migrate.cc)
 target_compile_definitions(iom_daemon PUBLIC IOM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(iom_daemon
   PUBLIC iom_proto

@@ -16,6 +16,7 @@
 #include "server/http/auth.h"
 #include "server/http/http_server.h"
 #include "server/index_keeper.h"
+#include "server/index_sync.h"
 #include "server/jobs/job_runner.h"
 #include "server/memory/memory_service.h"
 #include "server/metrics/metrics.h"
@@ -34,6 +35,7 @@ struct Daemon::Parts {
   std::unique_ptr<store::Store> store;
   std::unique_ptr<recog::Recognizer> recognizer;
   std::unique_ptr<IndexKeeper> index;  // the saved recognition index
+  std::unique_ptr<IndexSync> sync;     // shared database: others' views
   memory::TaskCatalog catalog;
   std::unique_ptr<vlm::VlmClient> vlm;
   std::unique_ptr<memory::MemoryService> memory;
@@ -45,6 +47,10 @@ struct Daemon::Parts {
 };
 
 namespace {
+
+// The safety net of the index sync: at the latest this long after a
+// change, also when its notification was lost.
+constexpr int kIndexSyncPollMs = 1000;
 
 bool IsLoopback(const std::string& host) {
   return host == "127.0.0.1" || host == "localhost" || host == "::1" ||
@@ -292,9 +298,23 @@ Status Daemon::OpenMemory(const DaemonConfig& config) {
         IndexKeeper::StoreLoader(parts_->store.get()),
         static_cast<size_t>(config.key_view_cache_mb) << 20);
   }
+  // On a shared database the index follows the other replicas' writes
+  // from the seq read before the load (docs/operations.md#fleet).
+  StatusOr<store::DatabaseUrl> db_url =
+      store::ParseDatabaseUrl(EffectiveDatabaseUrl(config));
+  if (db_url.ok() && db_url->kind == store::DatabaseUrl::Kind::kPostgresql) {
+    int64_t seq = 0;
+    IOM_RETURN_IF_ERROR(parts_->store->Read([&](store::ReadTxn& txn) -> Status {
+      IOM_ASSIGN_OR_RETURN(seq, txn.KeyViewChangeSeq());
+      return Status::Ok();
+    }));
+    parts_->sync = std::make_unique<IndexSync>(
+        parts_->store.get(), parts_->recognizer.get(), seq, kIndexSyncPollMs);
+  }
   parts_->index->BeforeLoad();
   IOM_RETURN_IF_ERROR(parts_->memory->Load());
   parts_->index->AfterLoad();
+  if (parts_->sync) parts_->sync->Start();
   spdlog::info("iomd: tasks={}", parts_->catalog.size());
   return StartJobs(config);
 }
@@ -394,6 +414,16 @@ Status Daemon::OpenHttp(const DaemonConfig& config, const std::string& host,
       });
   AddIndexMetrics(parts_->registry, recognizer, index,
                   static_cast<size_t>(config.max_index_memory_mb) << 20);
+  if (IndexSync* sync = parts_->sync.get()) {
+    parts_->registry.AddCallbackGauge(
+        "iom_recog_sync_applied_seq",
+        "Store change seq up to which other replicas' key views are applied",
+        [sync] { return static_cast<double>(sync->applied_seq()); });
+    parts_->registry.AddCallbackGauge(
+        "iom_recog_sync_lag",
+        "Store changes seen but not yet applied to the index",
+        [sync] { return static_cast<double>(sync->lag()); });
+  }
   IOM_ASSIGN_OR_RETURN(int bound, parts_->http->Start());
   spdlog::info("iomd: listening host={} port={}", host, bound);
   return Status::Ok();
@@ -408,6 +438,7 @@ void Daemon::Shutdown() {
   }
   if (parts_->jobs) parts_->jobs->Stop();
   if (parts_->key_view_jobs) parts_->key_view_jobs->Stop();
+  if (parts_->sync) parts_->sync->Stop();
   if (parts_->index) parts_->index->Stop();  // saves the index
   if (parts_->store) {
     Status checkpoint = parts_->store->Checkpoint();
