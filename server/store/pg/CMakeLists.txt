@@ -89,5 +89,13 @@ if(IOM_BUILD_TESTS)
       LABELS integration postgresql)
     add_dependencies(pg_daemon_test iomd)
     iom_require_pg_cluster(pg_daemon_test ".")
+    # Two replicas on one database (docs/operations.md#fleet).
+    iom_test(pg_replicas_test
+      SOURCES test/pg_replicas_test.cc
+      LIBS iom_pg_test_db iom_test_support iom_proto PkgConfig::HTTPLIB
+           nlohmann_json::nlohmann_json
+      LABELS integration postgresql)
+    add_dependencies(pg_replicas_test iomd)
+    iom_require_pg_cluster(pg_replicas_test ".")
   endif()
 endif()
