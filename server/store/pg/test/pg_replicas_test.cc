@@ -68,8 +68,11 @@ class PgReplicasTest : public DaemonTest {
   int64_t RecallOnB(int seed) {
     const json body = {{"task", "bottle"},
                        {"image", Image(SceneJpeg(seed, 1))}};
+    const auto start = Clock::now();
     httplib::Result res =
         b_client_->Post("/v1/recall", body.dump(), "application/json");
+    last_recall_ms_ =
+        std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     if (!res || res->status != 200) return -1;
     json reply = json::parse(res->body, nullptr, false);
     return reply.value("hit", false) ? reply["instance_id"].get<int64_t>() : 0;
@@ -100,12 +103,13 @@ class PgReplicasTest : public DaemonTest {
   std::unique_ptr<TestDatabase> db_;
   std::unique_ptr<DaemonProcess> b_;
   std::unique_ptr<httplib::Client> b_client_;
+  double last_recall_ms_ = 0;  // of the last RecallOnB
 };
 
 TEST_F(PgReplicasTest, ObjectLearnedThroughAIsRecalledOnB) {
   const char* env = std::getenv("IOM_SYNC_BENCH_TRIALS");
   const int trials = env ? std::max(1, std::atoi(env)) : 1;
-  std::vector<double> ms;
+  std::vector<double> ms, recall_ms;
   for (int t = 0; t < trials; ++t) {
     const int seed = 100 + t;
     // The store is empty before the first: B must miss. (Later synthetic
@@ -121,15 +125,18 @@ TEST_F(PgReplicasTest, ObjectLearnedThroughAIsRecalledOnB) {
                                    << b_->Log();
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - acked)
                      .count());
+    recall_ms.push_back(last_recall_ms_);
   }
   std::sort(ms.begin(), ms.end());
+  std::sort(recall_ms.begin(), recall_ms.end());
   auto at = [&](double q) {
     return ms[std::min(ms.size() - 1, static_cast<size_t>(q * ms.size()))];
   };
   std::printf(
       "[ figure ] A's 201 to B's first hit, %zu trials: p50 %.1f ms, p99 "
-      "%.1f ms, max %.1f ms\n",
-      ms.size(), at(0.50), at(0.99), ms.back());
+      "%.1f ms, max %.1f ms (B's hitting recall itself: p50 %.1f ms)\n",
+      ms.size(), at(0.50), at(0.99), ms.back(),
+      recall_ms[recall_ms.size() / 2]);
 }
 
 TEST_F(PgReplicasTest, InstanceDeletedThroughAIsForgottenOnB) {
